@@ -18,6 +18,7 @@ mod equilibrium;
 mod error;
 pub mod film;
 mod lubricant;
+pub mod report;
 pub mod reynolds;
 mod thermal;
 

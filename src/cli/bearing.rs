@@ -1,12 +1,9 @@
 //! `gearsweep bearing …`: static (and thermal) equilibrium of one plain journal bearing,
 //! or the inverse problem at a given eccentricity ratio.
 
-use anyhow::{bail, Result};
-use gearsweep::bearing::{
-    at_eccentricity, linear_coefficients, static_equilibrium, thermal_equilibrium, thermal_loop, Bearing, Equilibrium,
-    EquilibriumOptions, Lubricant, Method, ReynoldsSolver, ThermalOptions, DEFAULT_NODES,
-};
-use serde::Serialize;
+use anyhow::Result;
+use gearsweep::bearing::report::{solve_bearing, BearingQuery};
+use gearsweep::bearing::DEFAULT_NODES;
 use std::process::ExitCode;
 
 /// Arguments of `gearsweep bearing`.
@@ -59,102 +56,28 @@ pub struct Args {
     json: bool,
 }
 
-#[derive(Serialize)]
-struct Out {
-    eccentricity_ratio: f64,
-    attitude_angle_deg: f64,
-    sommerfeld_number: f64,
-    load_n: f64,
-    min_film_thickness_um: f64,
-    max_pressure_mpa: f64,
-    friction_torque_n_m: f64,
-    friction_power_w: f64,
-    side_flow_l_per_min: f64,
-    stiffness_n_per_m: [[f64; 2]; 2],
-    damping_n_s_per_m: [[f64; 2]; 2],
-    temperature_c: Option<f64>,
-    viscosity_pa_s: f64,
-    iterations: usize,
-}
-
-fn lubricant(name: &str) -> Result<Lubricant> {
-    let grade = name
-        .strip_prefix("iso-vg-")
-        .and_then(|g| g.parse::<u32>().ok())
-        .and_then(Lubricant::iso_vg);
-    match grade {
-        Some(l) => Ok(l),
-        None => bail!("unknown lubricant `{name}`: use iso-vg-32, -46, -68, -100, -150, -220 or -320"),
-    }
-}
-
 /// Runs `gearsweep bearing`.
 pub fn run(a: Args) -> Result<ExitCode> {
-    let load_angle = a.load_angle_deg.to_radians();
-    let bearing = Bearing::new(
-        "bearing",
-        a.diameter_mm * 1e-3,
-        a.length_mm * 1e-3,
-        a.clearance_um * 1e-6,
-        load_angle + std::f64::consts::PI,
-        a.groove_width_deg.to_radians(),
-        a.supply_pressure_bar * 1e5,
-    )?;
-    for w in bearing.warnings() {
+    let out = solve_bearing(&BearingQuery {
+        diameter_mm: a.diameter_mm,
+        length_mm: a.length_mm,
+        clearance_um: a.clearance_um,
+        speed_rad_s: a.speed_rad_s,
+        load_n: a.load_n,
+        load_angle_deg: a.load_angle_deg,
+        eccentricity: a.eccentricity,
+        viscosity_pa_s: a.viscosity_pa_s,
+        lubricant: a.lubricant.clone(),
+        supply_temp_c: a.supply_temp_c,
+        heat_to_oil: a.heat_to_oil,
+        groove_width_deg: a.groove_width_deg,
+        supply_pressure_bar: a.supply_pressure_bar,
+        nodes: a.nodes,
+    })?;
+    for w in &out.warnings {
         eprintln!("warning: {w}");
     }
-    if !(0.0..=1.0).contains(&a.heat_to_oil) {
-        bail!("--heat-to-oil = {} must lie in [0, 1]", a.heat_to_oil);
-    }
-    let mut solver = ReynoldsSolver::new(bearing, a.nodes, Method::ActiveSet)?;
     let omega = a.speed_rad_s;
-    let load = a.load_n.map(|w| [w * load_angle.cos(), w * load_angle.sin()]);
-    if let Some(w) = a.load_n {
-        if !(w.is_finite() && w > 0.0) {
-            bail!("--load-n = {w} must be > 0");
-        }
-    }
-    let eq_opts = EquilibriumOptions::default();
-    let solve = |s: &mut ReynoldsSolver, mu: f64, start: Option<[f64; 2]>| -> Result<Equilibrium, _> {
-        match (load, a.eccentricity) {
-            (Some(w), _) => static_equilibrium(s, w, omega, mu, &eq_opts, start),
-            (None, Some(e)) => at_eccentricity(s, e, load_angle, omega, mu),
-            (None, None) => unreachable!("clap requires --load-n or --eccentricity"),
-        }
-    };
-    let (eq, mu, temp, iterations) = if let Some(mu) = a.viscosity_pa_s {
-        let e = solve(&mut solver, mu, None)?;
-        let it = e.newton_iterations;
-        (e, mu, None, it)
-    } else {
-        let lub = lubricant(&a.lubricant)?;
-        let topts = ThermalOptions::default();
-        let t = match load {
-            Some(w) => thermal_equilibrium(&mut solver, &lub, a.supply_temp_c, a.heat_to_oil, w, omega, &topts)?,
-            None => thermal_loop(&mut solver, &lub, a.supply_temp_c, a.heat_to_oil, &topts, |s, mu| {
-                solve(s, mu, None)
-            })?,
-        };
-        (t.equilibrium, t.viscosity_pa_s, Some(t.temperature_c), t.iterations)
-    };
-    let k = linear_coefficients(&mut solver, eq.position, omega, mu)?;
-    let s = eq.solution;
-    let out = Out {
-        eccentricity_ratio: eq.eccentricity_ratio,
-        attitude_angle_deg: eq.attitude_angle.to_degrees(),
-        sommerfeld_number: eq.sommerfeld_number,
-        load_n: eq.load[0].hypot(eq.load[1]),
-        min_film_thickness_um: s.min_film_thickness * 1e6,
-        max_pressure_mpa: s.max_pressure * 1e-6,
-        friction_torque_n_m: s.friction_torque,
-        friction_power_w: s.friction_power,
-        side_flow_l_per_min: s.side_flow * 6e4,
-        stiffness_n_per_m: k.stiffness,
-        damping_n_s_per_m: k.damping,
-        temperature_c: temp,
-        viscosity_pa_s: mu,
-        iterations,
-    };
     if a.json {
         super::print_json(&out)?;
     } else {

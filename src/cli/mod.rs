@@ -87,18 +87,14 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
 /// Loads CONFIG (`.json`, or a REXS `.rexsj`/`.rexs` model, imported strictly: unsupported
 /// components refuse the file), or the built-in paper spur rig when none is given.
 pub fn load_config(path: Option<&std::path::Path>) -> Result<RigConfig> {
-    use anyhow::Context;
-    use gearsweep::interop::rexs;
     Ok(match path {
-        Some(p) if rexs::is_rexs_path(p) => {
-            let imp = rexs::read_file(p, &rexs::ImportOptions::default())
-                .with_context(|| format!("cannot import {}", p.display()))?;
-            for n in &imp.notes {
+        Some(p) => {
+            let (cfg, notes) = gearsweep::interop::read_config(p)?;
+            for n in &notes {
                 eprintln!("note: {n}");
             }
-            imp.config
+            cfg
         }
-        Some(p) => config::load(p)?,
         None => config::builtin(BuiltinRig::PaperSpur),
     })
 }

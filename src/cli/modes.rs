@@ -3,11 +3,11 @@
 
 use anyhow::{bail, Result};
 use gearsweep::config::RigConfig;
-use gearsweep::gear::mesh::{averaged_stiffness_matrix, MeshModel};
 use gearsweep::shaft::campbell::campbell;
-use gearsweep::shaft::modes::{analyse, generalized_eigen, tooth_critical_speeds, MESH_ENERGY_THRESHOLD};
+use gearsweep::shaft::modes::{generalized_eigen, MESH_ENERGY_THRESHOLD};
+use gearsweep::shaft::rig_modes::{rig_modes, RigModes};
 use gearsweep::shaft::{
-    isotropic_bearings, uniform_beam_matrices, HollowSection, Material, ModeKind, ModeReport, Rig, UniformBeam,
+    uniform_beam_matrices, HollowSection, Material, ModeKind, Rig, UniformBeam,
 };
 use serde::Serialize;
 use std::f64::consts::TAU;
@@ -57,28 +57,6 @@ pub struct Args {
     json: bool,
 }
 
-#[derive(Serialize)]
-struct RigOut {
-    name: String,
-    bearing_spacing_mm: f64,
-    bearing_stiffness_n_per_m: f64,
-    mesh_stiffness: MeshOut,
-    dofs: usize,
-    rigid_body_modes: usize,
-    frequencies_hz: Vec<f64>,
-    modes: Vec<ModeReport>,
-    mesh_energy_threshold: f64,
-    tooth_critical_speeds_rad_s: Vec<f64>,
-}
-
-#[derive(Serialize)]
-struct MeshOut {
-    source: &'static str,
-    torque_n_m: f64,
-    /// nᵀ K̄_M(pinion translations) n: stiffness along the contact normal (N/m).
-    normal_stiffness_n_per_m: f64,
-}
-
 /// Runs `gearsweep modes`.
 pub fn run(a: Args) -> Result<ExitCode> {
     let cfg = super::load_config(a.config.as_deref())?;
@@ -95,42 +73,14 @@ pub fn run(a: Args) -> Result<ExitCode> {
         bail!("--count must be ≥ 1");
     }
     let spacing = super::spacing_flag(&cfg, a.spacing_mm)?;
-    let rig = Rig::with_spacing(&cfg, spacing)?;
-    let torque = cfg.operating.torque_n_m;
-    let kbar = averaged_stiffness_matrix(&cfg, torque)?;
-    let n = MeshModel::new(&cfg, torque)?.normal();
-    let n = nalgebra::Vector3::from(n);
-    let normal_stiffness = (n.transpose() * kbar.fixed_view::<3, 3>(0, 0) * n)[0];
-    let bearings = isotropic_bearings(a.bearing_stiffness_n_per_m);
-    let k = rig.modal_stiffness(&kbar, &bearings);
-    let km = rig.mesh_stiffness_global(&kbar);
-    let modes = generalized_eigen(&rig.mass, &k)?;
-    let all: Vec<ModeReport> = analyse(&rig, &modes, &k, &km)
-        .into_iter()
-        .filter(|r| r.kind != ModeKind::RigidBody)
-        .collect();
     let z1 = cfg.gears.pinion.teeth;
-    let critical: Vec<f64> = tooth_critical_speeds(&all, z1, MESH_ENERGY_THRESHOLD)
-        .into_iter()
-        .filter(|&w| w <= a.max_speed_rad_s)
-        .collect();
-    let shown: Vec<ModeReport> = all.iter().take(a.count).cloned().collect();
-    let out = RigOut {
-        name: cfg.name.clone(),
-        bearing_spacing_mm: spacing,
-        bearing_stiffness_n_per_m: a.bearing_stiffness_n_per_m,
-        mesh_stiffness: MeshOut {
-            source: "averaged thin-slice mesh matrix K̄_M at the design torque (gear::mesh)",
-            torque_n_m: torque,
-            normal_stiffness_n_per_m: normal_stiffness,
-        },
-        dofs: rig.dof_count(),
-        rigid_body_modes: modes.rigid_body_count(),
-        frequencies_hz: shown.iter().map(|m| m.frequency_hz).collect(),
-        modes: shown,
-        mesh_energy_threshold: MESH_ENERGY_THRESHOLD,
-        tooth_critical_speeds_rad_s: critical,
-    };
+    let RigModes {
+        rig,
+        modes,
+        all,
+        report: out,
+    } = rig_modes(&cfg, a.bearing_stiffness_n_per_m, spacing, a.count, a.max_speed_rad_s)?;
+    let (torque, normal_stiffness) = (out.mesh_stiffness.torque_n_m, out.mesh_stiffness.normal_stiffness_n_per_m);
     if let Some(dir) = &a.campbell {
         let shares: Vec<f64> = all.iter().map(|m| m.mesh_energy_share).collect();
         write_campbell(&rig, &modes, &shares, dir, &cfg, spacing, z1)?;

@@ -1,9 +1,11 @@
 //! `gearsweep speed-sweep [CONFIG] [--from 50 --to 700 --step 10] [--spacing-mm 640] [--torque-n-m 1540] --out DIR`.
 
-use anyhow::{bail, Context, Result};
+use anyhow::{Context, Result};
+use gearsweep::sweep::cases::speed_range;
+use gearsweep::sweep::export::speed_sweep_table;
 use gearsweep::dynamics::{run_batch, CaseResult, CaseSpec, RunOptions};
 use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::ExitCode;
 
 /// Arguments of `gearsweep speed-sweep`.
@@ -40,87 +42,14 @@ pub struct Args {
     no_plots: bool,
 }
 
-/// The speeds from..=to by step (rad/s).
-pub fn speeds(from: f64, to: f64, step: f64) -> Result<Vec<f64>> {
-    if !(from.is_finite() && to.is_finite() && step.is_finite()) || from <= 0.0 || to < from || step <= 0.0 {
-        bail!("--from {from} --to {to} --step {step}: need 0 < from ≤ to and step > 0");
-    }
-    let n = ((to - from) / step + 1e-9).floor() as usize + 1;
-    if n > 100_000 {
-        bail!("--step {step}: {n} speeds is more than 100000");
-    }
-    Ok((0..n).map(|i| from + i as f64 * step).collect())
-}
-
-/// Writes results.csv: one row per speed.
-pub fn write_csv(path: &Path, results: &[CaseResult]) -> Result<()> {
-    let mut f = std::fs::File::create(path).with_context(|| format!("cannot write {}", path.display()))?;
-    let gauges = results.first().map(|r| r.gauges.clone()).unwrap_or_default();
-    let mut head = String::from("speed_rad_s,torque_n_m,spacing_mm,status,dynamic_coefficient_max");
-    for i in 0..gauges.len() {
-        head += &format!(",dynamic_coefficient_g{}", i + 1);
-    }
-    head += ",dte_rms_um,dte_peak_to_peak_um,mesh_force_factor";
-    for b in 1..=4 {
-        head += &format!(
-            ",b{b}_eccentricity,b{b}_attitude_deg,b{b}_temperature_c,b{b}_viscosity_pa_s,b{b}_force_n,b{b}_x_um,b{b}_y_um,b{b}_min_film_um"
-        );
-    }
-    head += ",newton_iterations_mean,wall_time_s";
-    writeln!(f, "{head}")?;
-    for r in results {
-        let max = r.dynamic_coefficient.iter().cloned().fold(f64::NAN, f64::max);
-        let mut line = format!(
-            "{},{},{},{},{}",
-            r.speed_rad_s,
-            r.torque_n_m,
-            r.spacing_mm,
-            csv_text(&r.status),
-            max
-        );
-        for v in &r.dynamic_coefficient {
-            line += &format!(",{v}");
-        }
-        line += &format!(",{},{},{}", r.dte_rms_um, r.dte_peak_to_peak_um, r.mesh_force_factor);
-        for b in 0..4 {
-            match r.bearings.get(b) {
-                Some(x) => {
-                    line += &format!(
-                        ",{},{},{},{},{},{},{},{}",
-                        x.eccentricity_ratio,
-                        x.attitude_angle_deg,
-                        x.temperature_c,
-                        x.viscosity_pa_s,
-                        x.force_n,
-                        x.journal_position_um[0],
-                        x.journal_position_um[1],
-                        x.min_film_thickness_um
-                    )
-                }
-                None => line += ",,,,,,,,",
-            }
-        }
-        line += &format!(",{},{}", r.newton_iterations_mean, r.wall_time_s);
-        writeln!(f, "{line}")?;
-    }
-    Ok(())
-}
-
-fn csv_text(s: &str) -> String {
-    if s.contains(',') || s.contains('"') {
-        format!("\"{}\"", s.replace('"', "\"\""))
-    } else {
-        s.to_string()
-    }
-}
-
 /// Runs `gearsweep speed-sweep`.
 pub fn run(a: Args) -> Result<ExitCode> {
     let mut cfg = super::load_config(a.config.as_deref())?;
     if let Some(n) = a.mesh_periods {
         cfg.simulation.set_mesh_periods(n);
     }
-    let speeds = speeds(a.from, a.to, a.step)?;
+    let speeds = speed_range(a.from, a.to, a.step)
+        .map_err(|e| anyhow::anyhow!("--from {} --to {} --step {}: {e}", a.from, a.to, a.step))?;
     let torque = a.torque_n_m.unwrap_or(cfg.operating.torque_n_m);
     let spacing = super::spacing_flag(&cfg, a.spacing_mm)?;
     let mut backend = a.backend.build()?;
@@ -145,7 +74,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
     for r in &results {
         writeln!(jl, "{}", serde_json::to_string(r)?)?;
     }
-    write_csv(&a.out.join("results.csv"), &results)?;
+    speed_sweep_table(&results).write_csv(&a.out.join("results.csv"))?;
     // The backend (and GPU adapter) that produced the results.
     std::fs::write(
         a.out.join("backend.json"),

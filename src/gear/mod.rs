@@ -6,12 +6,14 @@ pub mod analysis;
 pub mod geometry;
 pub mod iso6336;
 pub mod mesh;
+pub mod report;
 pub mod root_stress;
 pub mod stiffness;
 pub mod tooth;
 
 pub use analysis::{quasi_static_analysis, QuasiStaticAnalysis};
 pub use geometry::{GearGeometry, GearPairGeometry};
+pub use report::{geometry_report, GeometryReport};
 pub use mesh::{averaged_stiffness_matrix, Mat12, MeshModel, Slice, Vec12};
 
 use thiserror::Error;

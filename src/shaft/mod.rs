@@ -15,6 +15,7 @@ pub mod closed_form;
 pub mod damping;
 pub mod lumped;
 pub mod modes;
+pub mod rig_modes;
 pub mod timoshenko;
 
 pub use assembly::{isotropic_bearings, uniform_beam_matrices, BearingStiffness, Meshing, Rig, ShaftId, ShaftMesh};

@@ -203,3 +203,19 @@ pub fn apply_number(root: &mut Value, key: &str, path: &str, x: f64) -> Result<(
     *cur = new;
     Ok(())
 }
+
+/// The pinion speeds `from..=to` by `step` (rad/s) of a speed sweep; at most 100000.
+pub fn speed_range(from: f64, to: f64, step: f64) -> Result<Vec<f64>, ConfigError> {
+    if !(from.is_finite() && to.is_finite() && step.is_finite()) || from <= 0.0 || to < from || step <= 0.0 {
+        return Err(ConfigError::invalid(
+            "from, to, step",
+            format!("{from}, {to}, {step}"),
+            "need 0 < from ≤ to and step > 0",
+        ));
+    }
+    let n = ((to - from) / step + 1e-9).floor() as usize + 1;
+    if n > 100_000 {
+        return Err(ConfigError::invalid("step", step, format!("{n} speeds is more than 100000")));
+    }
+    Ok((0..n).map(|i| from + i as f64 * step).collect())
+}

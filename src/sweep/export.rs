@@ -1,9 +1,11 @@
 //! CSV from a result directory's JSON lines: one row per case, in case order; the
 //! inputs, then status, failure reason, backend and wall time, then every numeric
 //! output flattened to a dotted column (`bearings.0.temperature_c`,
-//! `dynamic_coefficient.2`). Parquet is not built (see docs/sweeps.md).
+//! `dynamic_coefficient.2`); the same table for Python (`results_table`), the speed
+//! sweep's table, and Parquet ([`super::parquet`]).
 
 use super::runner::{read_results, Manifest, RESULTS};
+use crate::dynamics::CaseResult;
 use super::SweepError;
 use serde_json::Value;
 use std::io::Write;
@@ -43,6 +45,52 @@ fn csv_text(s: &str) -> String {
     }
 }
 
+/// One cell of a results table.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Cell {
+    /// A number (written with Rust's shortest round-trip form; NaN as `NaN`).
+    Number(f64),
+    /// A whole number (a case index).
+    Integer(u64),
+    /// Text (quoted in CSV when it holds a comma, a quote or a line break).
+    Text(String),
+    /// No value (an empty CSV field).
+    Empty,
+}
+
+impl Cell {
+    fn csv(&self) -> String {
+        match self {
+            Cell::Number(v) => v.to_string(),
+            Cell::Integer(v) => v.to_string(),
+            Cell::Text(s) => csv_text(s),
+            Cell::Empty => String::new(),
+        }
+    }
+}
+
+/// A results table: named columns, one row per case.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Table {
+    /// Column names (units in the names).
+    pub columns: Vec<String>,
+    /// Rows, each as long as `columns`.
+    pub rows: Vec<Vec<Cell>>,
+}
+
+impl Table {
+    /// Writes the table as CSV (a header line, then one line per row).
+    pub fn write_csv(&self, out: &Path) -> Result<(), SweepError> {
+        let io = |e| SweepError::io(out, e);
+        let mut f = std::io::BufWriter::new(std::fs::File::create(out).map_err(io)?);
+        writeln!(f, "{}", self.columns.iter().map(|h| csv_text(h)).collect::<Vec<_>>().join(",")).map_err(io)?;
+        for row in &self.rows {
+            writeln!(f, "{}", row.iter().map(Cell::csv).collect::<Vec<_>>().join(",")).map_err(io)?;
+        }
+        f.flush().map_err(io)
+    }
+}
+
 /// The lines of a result directory (a torn last line is left out), sorted by case index.
 pub fn load_lines(dir: &Path) -> Result<(Manifest, Vec<Value>), SweepError> {
     let m = Manifest::read(dir)?;
@@ -52,12 +100,14 @@ pub fn load_lines(dir: &Path) -> Result<(Manifest, Vec<Value>), SweepError> {
     Ok((m, lines))
 }
 
-/// Writes the CSV of `dir` to `out`; returns the number of rows.
-pub fn export_csv(dir: &Path, out: &Path) -> Result<usize, SweepError> {
+/// The table of `dir` as the CSV export writes it: `case_id`, `index`, the inputs,
+/// `status`, `failure_reason`, `backend`, `wall_time_s`, then every numeric output
+/// flattened to a dotted column.
+pub fn results_table(dir: &Path) -> Result<Table, SweepError> {
     let (_, lines) = load_lines(dir)?;
     let mut input_cols: Vec<String> = Vec::new();
     let mut output_cols: Vec<String> = Vec::new();
-    let mut rows = Vec::with_capacity(lines.len());
+    let mut flat = Vec::with_capacity(lines.len());
     for l in &lines {
         let mut ins = Vec::new();
         flatten_numbers("", &l["inputs"], &mut ins);
@@ -75,32 +125,101 @@ pub fn export_csv(dir: &Path, out: &Path) -> Result<usize, SweepError> {
                 output_cols.push(k.clone());
             }
         }
-        rows.push((ins, outs));
+        flat.push((ins, outs));
     }
-    let mut f = std::io::BufWriter::new(std::fs::File::create(out).map_err(|e| SweepError::io(out, e))?);
-    let mut head = vec!["case_id".to_string(), "index".to_string()];
-    head.extend(input_cols.iter().cloned());
-    head.extend(["status", "failure_reason", "backend", "wall_time_s"].map(String::from));
-    head.extend(output_cols.iter().cloned());
-    let io = |e| SweepError::io(out, e);
-    writeln!(f, "{}", head.iter().map(|h| csv_text(h)).collect::<Vec<_>>().join(",")).map_err(io)?;
+    let mut columns = vec!["case_id".to_string(), "index".to_string()];
+    columns.extend(input_cols.iter().cloned());
+    columns.extend(["status", "failure_reason", "backend", "wall_time_s"].map(String::from));
+    columns.extend(output_cols.iter().cloned());
     let cell = |pairs: &[(String, Option<f64>)], k: &str| {
         pairs
             .iter()
             .find(|(c, _)| c == k)
             .and_then(|(_, v)| *v)
-            .map_or(String::new(), |v| v.to_string())
+            .map_or(Cell::Empty, Cell::Number)
     };
-    for (l, (ins, outs)) in lines.iter().zip(&rows) {
-        let mut row = vec![csv_text(l["case_id"].as_str().unwrap_or("")), l["index"].to_string()];
-        row.extend(input_cols.iter().map(|k| cell(ins, k)));
-        row.push(csv_text(l["status"].as_str().unwrap_or("")));
-        row.push(csv_text(l["failure_reason"].as_str().unwrap_or("")));
-        row.push(csv_text(l["backend"].as_str().unwrap_or("")));
-        row.push(l["wall_time_s"].as_f64().map_or(String::new(), |v| v.to_string()));
-        row.extend(output_cols.iter().map(|k| cell(outs, k)));
-        writeln!(f, "{}", row.join(",")).map_err(io)?;
+    let text = |v: &Value| Cell::Text(v.as_str().unwrap_or("").to_string());
+    let rows = lines
+        .iter()
+        .zip(&flat)
+        .map(|(l, (ins, outs))| {
+            let mut row = vec![text(&l["case_id"]), l["index"].as_u64().map_or(Cell::Empty, Cell::Integer)];
+            row.extend(input_cols.iter().map(|k| cell(ins, k)));
+            row.extend([text(&l["status"]), text(&l["failure_reason"]), text(&l["backend"])]);
+            row.push(l["wall_time_s"].as_f64().map_or(Cell::Empty, Cell::Number));
+            row.extend(output_cols.iter().map(|k| cell(outs, k)));
+            row
+        })
+        .collect();
+    Ok(Table { columns, rows })
+}
+
+/// Writes the CSV of `dir` to `out`; returns the number of rows.
+pub fn export_csv(dir: &Path, out: &Path) -> Result<usize, SweepError> {
+    let t = results_table(dir)?;
+    t.write_csv(out)?;
+    Ok(t.rows.len())
+}
+
+/// The table of `gearsweep speed-sweep`'s `results.csv`: one row per speed, per-gauge
+/// dynamic coefficients and per-bearing operating points (`b1_…` to `b4_…`).
+pub fn speed_sweep_table(results: &[CaseResult]) -> Table {
+    let gauges = results.first().map(|r| r.gauges.len()).unwrap_or_default();
+    let mut columns: Vec<String> = ["speed_rad_s", "torque_n_m", "spacing_mm", "status", "dynamic_coefficient_max"]
+        .map(String::from)
+        .to_vec();
+    columns.extend((1..=gauges).map(|i| format!("dynamic_coefficient_g{i}")));
+    columns.extend(["dte_rms_um", "dte_peak_to_peak_um", "mesh_force_factor"].map(String::from));
+    for b in 1..=4 {
+        for q in [
+            "eccentricity",
+            "attitude_deg",
+            "temperature_c",
+            "viscosity_pa_s",
+            "force_n",
+            "x_um",
+            "y_um",
+            "min_film_um",
+        ] {
+            columns.push(format!("b{b}_{q}"));
+        }
     }
-    f.flush().map_err(io)?;
-    Ok(rows.len())
+    columns.extend(["newton_iterations_mean", "wall_time_s"].map(String::from));
+    let n = Cell::Number;
+    let rows = results
+        .iter()
+        .map(|r| {
+            let max = r.dynamic_coefficient.iter().cloned().fold(f64::NAN, f64::max);
+            let mut row = vec![
+                n(r.speed_rad_s),
+                n(r.torque_n_m),
+                n(r.spacing_mm),
+                Cell::Text(r.status.clone()),
+                n(max),
+            ];
+            row.extend(r.dynamic_coefficient.iter().map(|&v| n(v)));
+            row.extend([n(r.dte_rms_um), n(r.dte_peak_to_peak_um), n(r.mesh_force_factor)]);
+            for b in 0..4 {
+                match r.bearings.get(b) {
+                    Some(x) => row.extend(
+                        [
+                            x.eccentricity_ratio,
+                            x.attitude_angle_deg,
+                            x.temperature_c,
+                            x.viscosity_pa_s,
+                            x.force_n,
+                            x.journal_position_um[0],
+                            x.journal_position_um[1],
+                            x.min_film_thickness_um,
+                        ]
+                        .map(n),
+                    ),
+                    None => row.extend(std::iter::repeat_n(Cell::Empty, 8)),
+                }
+            }
+            row.extend([n(r.newton_iterations_mean), n(r.wall_time_s)]);
+            row
+        })
+        .collect();
+    Table { columns, rows }
 }
