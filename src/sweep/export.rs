@@ -121,7 +121,8 @@ pub fn results_table(dir: &Path) -> Result<Table, SweepError> {
             }
         }
         for (k, _) in &outs {
-            if !output_cols.contains(k) {
+            // The record's own columns (its wall time) are not repeated from the outputs.
+            if !output_cols.contains(k) && !FIXED.contains(&k.as_str()) {
                 output_cols.push(k.clone());
             }
         }
@@ -129,7 +130,7 @@ pub fn results_table(dir: &Path) -> Result<Table, SweepError> {
     }
     let mut columns = vec!["case_id".to_string(), "index".to_string()];
     columns.extend(input_cols.iter().cloned());
-    columns.extend(["status", "failure_reason", "backend", "wall_time_s"].map(String::from));
+    columns.extend(FIXED[2..].iter().map(|c| c.to_string()));
     columns.extend(output_cols.iter().cloned());
     let cell = |pairs: &[(String, Option<f64>)], k: &str| {
         pairs
@@ -153,6 +154,9 @@ pub fn results_table(dir: &Path) -> Result<Table, SweepError> {
         .collect();
     Ok(Table { columns, rows })
 }
+
+/// The columns of a record (outputs of these names are not repeated).
+const FIXED: [&str; 6] = ["case_id", "index", "status", "failure_reason", "backend", "wall_time_s"];
 
 /// Writes the CSV of `dir` to `out`; returns the number of rows.
 pub fn export_csv(dir: &Path, out: &Path) -> Result<usize, SweepError> {

@@ -1,13 +1,14 @@
 //! Sweeps: a JSON spec of axes over any numeric config key, expanded into cases,
 //! run in batches with results streamed (one JSON line per case, fsynced per batch)
 //! so that a killed sweep resumes, sharded for cluster schedulers, merged, exported
-//! to CSV and drawn as design-space maps.
+//! to CSV and Parquet and drawn as design-space maps.
 //!
 //! - [`spec`]: the spec and its checks ([`Sweep`]);
 //! - [`cases`]: expansion, case ids, `path = value` onto a config;
 //! - [`runner`]: the result directory (manifest, `results.jsonl`), batches, resume;
 //! - [`shard`]: `--shard i/n`, Slurm array variables, merging shard directories;
 //! - [`export`]: CSV from the JSON lines;
+//! - [`parquet`]: Parquet from the JSON lines (case inputs, flattened outputs, list columns);
 //! - [`maps`]: heat maps over two axes and line plots over one;
 //! - [`progress`]: progress bar on a terminal, plain lines otherwise.
 
@@ -15,6 +16,7 @@ pub mod cases;
 mod error;
 pub mod export;
 pub mod maps;
+pub mod parquet;
 pub mod progress;
 pub mod runner;
 pub mod shard;

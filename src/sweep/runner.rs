@@ -22,6 +22,7 @@ use serde_json::Value;
 use std::collections::HashSet;
 use std::io::Write;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 /// Name of the manifest file in a result directory.
@@ -263,6 +264,9 @@ pub struct RunSummary {
     pub backend: String,
     /// Wall time of the run (s).
     pub wall_s: f64,
+    /// Whether the run was stopped between batches before every case was run
+    /// ([`SweepRunner::run_until`]); the finished batches are written.
+    pub stopped: bool,
 }
 
 /// Runs a sweep (or a shard of it) into a result directory.
@@ -302,6 +306,13 @@ impl SweepRunner<'_> {
     /// Checks the directory (new, or a resume of the same spec and shard), then runs the
     /// missing cases batch by batch, appending and fsyncing their lines.
     pub fn run(&self, progress: &mut Progress) -> Result<RunSummary, SweepError> {
+        self.run_until(progress, &AtomicBool::new(false))
+    }
+
+    /// [`SweepRunner::run`] that stops before the next batch once `stop` is set (Ctrl-C
+    /// in the Python package): the batches already run are written and fsynced, so a
+    /// resume continues from there.
+    pub fn run_until(&self, progress: &mut Progress, stop: &AtomicBool) -> Result<RunSummary, SweepError> {
         let t0 = Instant::now();
         let dir = &self.dir;
         let mut backend = make_backend(self.backend)?;
@@ -393,7 +404,12 @@ impl SweepRunner<'_> {
             .map_err(|e| SweepError::io(&results_path, e))?;
         progress.start(todo.len(), skipped);
         let (mut ran, mut failed) = (0, 0);
+        let mut stopped = false;
         for chunk in todo.chunks(self.batch_size.max(1)) {
+            if stop.load(Ordering::SeqCst) {
+                stopped = true;
+                break;
+            }
             let lines = self.run_chunk(chunk, &mut backend, &backend_name);
             let mut buf = String::new();
             for l in &lines {
@@ -420,6 +436,7 @@ impl SweepRunner<'_> {
             dropped_torn_line: dropped,
             backend: backend_name,
             wall_s: t0.elapsed().as_secs_f64(),
+            stopped,
         })
     }
 
