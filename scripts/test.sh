@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Runs the whole test suite on a fresh machine: installs what the tests need
 # when it is missing (Mesa's Vulkan software driver, lavapipe, for the GPU
-# tests), then `cargo test --release`.
+# tests), then `cargo test --release`, then the Python package's tests
+# (scripts/test-python.sh).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -21,3 +22,14 @@ fi
 
 echo "== cargo test --release"
 cargo test --release "$@"
+
+# ---- python: the gearsweep Python package (python/) and its pytest suite -----------
+# Runs when no cargo test arguments are given (GEARSWEEP_SKIP_PYTHON=1 skips it).
+# A virtual environment in target/pyenv (kept with target/), the test tools from PyPI
+# when missing (maturin, pytest, numpy, pandas, pyarrow), the extension built by
+# `pip install ./python` into the same target/ (so it reuses the release build of the
+# library above instead of compiling wgpu again), then pytest python/tests.
+if [ $# -eq 0 ] && [ "${GEARSWEEP_SKIP_PYTHON:-0}" != 1 ]; then
+  bash scripts/test-python.sh
+fi
+# ---- end python ------------------------------------------------------------------

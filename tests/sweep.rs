@@ -1072,3 +1072,106 @@ fn machinery_overhead_is_under_one_percent() {
     assert!(per_case < 0.017, "{per_case} s per case");
     assert_eq!(read_results(&d.join(RESULTS)).unwrap().lines.len(), 10_000);
 }
+
+/// `gearsweep export DIR --parquet` read back with arrow-rs holds the values of the CSV
+/// export (the same `results_table` the CSV is written from): per-gauge and per-bearing
+/// columns, vectors as lists, failed cases with null outputs and their reason.
+#[test]
+fn parquet_export_reads_back_equal_to_the_csv() {
+    use arrow_array::cast::AsArray;
+    use arrow_array::types::{Float64Type, Int64Type, UInt64Type};
+    use arrow_array::Array;
+    use gearsweep::sweep::export::{results_table, Cell};
+    let d = tmp("parquet");
+    let mut v = spec_with(
+        json!([{"path": "simulation.mesh_periods", "values": [2, 4]},
+               {"path": "simulation.output_periods", "values": [1, 3]}]),
+        json!({"type": "grid"}),
+    );
+    v["set"] = json!({"simulation.steps_per_mesh_period": 16, "shafts.elements_per_span": 3});
+    let spec = write_spec(&d, &v);
+    let out = d.join("out");
+    assert_eq!(sweep(&spec, &out, &["--quiet"]).status.code(), Some(1));
+    let file = d.join("r.parquet");
+    let o = Command::new(BIN)
+        .args(["export"])
+        .arg(&out)
+        .args(["--parquet", "--out"])
+        .arg(&file)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let reader =
+        parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder::try_new(std::fs::File::open(&file).unwrap())
+            .unwrap()
+            .build()
+            .unwrap();
+    let batches: Vec<_> = reader.map(|b| b.unwrap()).collect();
+    let batch = arrow_select_concat(&batches);
+    let table = results_table(&out).unwrap();
+    assert_eq!(batch.num_rows(), table.rows.len());
+    let gauges = ["PA1", "PA2", "PA3", "PA4"];
+    let mut checked = 0;
+    for (j, col) in table.columns.iter().enumerate() {
+        // The Parquet column (and list position) of a CSV column.
+        let parts: Vec<&str> = col.split('.').collect();
+        let (name, item) = match parts.as_slice() {
+            [k @ ("dynamic_coefficient" | "static_root_stress_ratio"), i] => {
+                (format!("{k}.{}", gauges[i.parse::<usize>().unwrap()]), None)
+            }
+            ["bearings", i, "journal_position_um", x] => (
+                format!("bearings.B{}.journal_position_um", i.parse::<usize>().unwrap() + 1),
+                Some(x.parse::<usize>().unwrap()),
+            ),
+            ["bearings", i, k] => (format!("bearings.B{}.{k}", i.parse::<usize>().unwrap() + 1), None),
+            ["dte_mesh_harmonics_um", x] => ("dte_mesh_harmonics_um".to_string(), Some(x.parse().unwrap())),
+            _ => (col.clone(), None),
+        };
+        let a = batch
+            .column_by_name(&name)
+            .unwrap_or_else(|| panic!("{name} (CSV {col}) not in the Parquet file"));
+        for (i, row) in table.rows.iter().enumerate() {
+            let got: Cell = if a.is_null(i) {
+                Cell::Empty
+            } else if let Some(l) = a.as_list_opt::<i32>() {
+                let x = l.value(i);
+                let x = x.as_primitive::<Float64Type>();
+                match item {
+                    Some(k) if !x.is_null(k) => Cell::Number(x.value(k)),
+                    _ => Cell::Empty,
+                }
+            } else if let Some(x) = a.as_primitive_opt::<Float64Type>() {
+                Cell::Number(x.value(i))
+            } else if let Some(x) = a.as_primitive_opt::<Int64Type>() {
+                Cell::Number(x.value(i) as f64)
+            } else if let Some(x) = a.as_primitive_opt::<UInt64Type>() {
+                Cell::Integer(x.value(i))
+            } else {
+                Cell::Text(a.as_string::<i32>().value(i).to_string())
+            };
+            let want = match &row[j] {
+                Cell::Text(s) if s.is_empty() => Cell::Empty,
+                Cell::Integer(n) if col != "index" => Cell::Number(*n as f64),
+                c => c.clone(),
+            };
+            assert_eq!(got, want, "row {i}, CSV {col} = Parquet {name}");
+            checked += 1;
+        }
+    }
+    assert!(checked > 200, "{checked}");
+    // Failed case: status, reason, null outputs; the per-gauge names and the list columns.
+    let status = batch.column_by_name("status").unwrap().as_string::<i32>();
+    assert_eq!(status.value(1), "failed");
+    let reason = batch.column_by_name("failure_reason").unwrap().as_string::<i32>();
+    assert!(reason.value(1).contains("simulation.output_periods"));
+    assert!(reason.is_null(0));
+    assert!(batch.column_by_name("dynamic_coefficient.PA1").unwrap().is_null(1));
+    let h = batch.column_by_name("dte_mesh_harmonics_um").unwrap().as_list::<i32>();
+    assert_eq!(h.value(0).len(), 3);
+}
+
+/// The batches of a Parquet read as one (the test files hold one row group).
+fn arrow_select_concat(batches: &[arrow_array::RecordBatch]) -> arrow_array::RecordBatch {
+    assert_eq!(batches.len(), 1, "one row group");
+    batches[0].clone()
+}

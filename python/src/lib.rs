@@ -147,12 +147,22 @@ fn mesh(py: Python<'_>, config: &str, torque_n_m: Option<f64>, positions: usize)
     let cfg = parse_config(config)?;
     let torque = torque_n_m.unwrap_or(cfg.operating.torque_n_m);
     if !(torque.is_finite() && torque >= 0.0) {
-        return Err(config_error(&ConfigError::invalid("torque_n_m", torque, "must be a finite number ≥ 0")));
+        return Err(config_error(&ConfigError::invalid(
+            "torque_n_m",
+            torque,
+            "must be a finite number ≥ 0",
+        )));
     }
     if !(8..=100_000).contains(&positions) {
-        return Err(config_error(&ConfigError::invalid("positions", positions, "must lie in [8, 100000]")));
+        return Err(config_error(&ConfigError::invalid(
+            "positions",
+            positions,
+            "must lie in [8, 100000]",
+        )));
     }
-    let r = py.detach(|| quasi_static_analysis(&cfg, torque, positions)).map_err(|e| lib_error(&e))?;
+    let r = py
+        .detach(|| quasi_static_analysis(&cfg, torque, positions))
+        .map_err(|e| lib_error(&e))?;
     to_json(&r)
 }
 
@@ -278,12 +288,13 @@ fn run(
 ) -> PyResult<(String, Option<History>)> {
     let cfg = case_config(config, speed_rad_s, torque_n_m, mesh_periods)?;
     let choice = backend_choice(backend)?;
-    let (r, hist, name) = py.detach(|| -> Result<_, SweepError> {
-        let mut b = make_backend(choice)?;
-        let (r, hist) = run_case(&CaseSpec { config: cfg }, b.as_mut(), &RunOptions { history });
-        Ok((r, hist, b.name()))
-    })
-    .map_err(|e| sweep_error(&e))?;
+    let (r, hist, name) = py
+        .detach(|| -> Result<_, SweepError> {
+            let mut b = make_backend(choice)?;
+            let (r, hist) = run_case(&CaseSpec { config: cfg }, b.as_mut(), &RunOptions { history });
+            Ok((r, hist, b.name()))
+        })
+        .map_err(|e| sweep_error(&e))?;
     let mut v = serde_json::to_value(&r).map_err(other_error)?;
     if let Some(m) = v.as_object_mut() {
         m.insert("backend".into(), serde_json::Value::String(name));
@@ -379,7 +390,11 @@ fn sweep(
     yes: bool,
 ) -> PyResult<(String, String)> {
     let choice = backend_choice(backend)?;
-    let shard = shard.as_deref().map(Shard::parse).transpose().map_err(|e| sweep_error(&e))?;
+    let shard = shard
+        .as_deref()
+        .map(Shard::parse)
+        .transpose()
+        .map_err(|e| sweep_error(&e))?;
     let sw = Sweep::from_json_str(spec, &spec_dir).map_err(|e| sweep_error(&e))?;
     let n = shard.map_or(sw.count, |s| s.size(sw.count));
     sw.confirm(n, DEFAULT_CONFIRM_ABOVE, yes).map_err(|e| sweep_error(&e))?;

@@ -3,8 +3,8 @@
 //! ratio, with film, friction, flow and the linear K and C (the JSON keys are a contract).
 
 use super::{
-    at_eccentricity, linear_coefficients, static_equilibrium, thermal_equilibrium, thermal_loop, Bearing,
-    BearingError, Equilibrium, EquilibriumOptions, Lubricant, Method, ReynoldsSolver, ThermalOptions, DEFAULT_NODES,
+    at_eccentricity, linear_coefficients, static_equilibrium, thermal_equilibrium, thermal_loop, Bearing, BearingError,
+    Equilibrium, EquilibriumOptions, Lubricant, Method, ReynoldsSolver, ThermalOptions, DEFAULT_NODES,
 };
 use crate::config::ConfigError;
 use serde::Serialize;

@@ -6,9 +6,7 @@ use gearsweep::config::RigConfig;
 use gearsweep::shaft::campbell::campbell;
 use gearsweep::shaft::modes::{generalized_eigen, MESH_ENERGY_THRESHOLD};
 use gearsweep::shaft::rig_modes::{rig_modes, RigModes};
-use gearsweep::shaft::{
-    uniform_beam_matrices, HollowSection, Material, ModeKind, Rig, UniformBeam,
-};
+use gearsweep::shaft::{uniform_beam_matrices, HollowSection, Material, ModeKind, Rig, UniformBeam};
 use serde::Serialize;
 use std::f64::consts::TAU;
 use std::path::PathBuf;
@@ -80,7 +78,10 @@ pub fn run(a: Args) -> Result<ExitCode> {
         all,
         report: out,
     } = rig_modes(&cfg, a.bearing_stiffness_n_per_m, spacing, a.count, a.max_speed_rad_s)?;
-    let (torque, normal_stiffness) = (out.mesh_stiffness.torque_n_m, out.mesh_stiffness.normal_stiffness_n_per_m);
+    let (torque, normal_stiffness) = (
+        out.mesh_stiffness.torque_n_m,
+        out.mesh_stiffness.normal_stiffness_n_per_m,
+    );
     if let Some(dir) = &a.campbell {
         let shares: Vec<f64> = all.iter().map(|m| m.mesh_energy_share).collect();
         write_campbell(&rig, &modes, &shares, dir, &cfg, spacing, z1)?;

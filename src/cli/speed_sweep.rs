@@ -1,9 +1,9 @@
 //! `gearsweep speed-sweep [CONFIG] [--from 50 --to 700 --step 10] [--spacing-mm 640] [--torque-n-m 1540] --out DIR`.
 
 use anyhow::{Context, Result};
+use gearsweep::dynamics::{run_batch, CaseResult, CaseSpec, RunOptions};
 use gearsweep::sweep::cases::speed_range;
 use gearsweep::sweep::export::speed_sweep_table;
-use gearsweep::dynamics::{run_batch, CaseResult, CaseSpec, RunOptions};
 use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;

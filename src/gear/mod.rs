@@ -13,8 +13,8 @@ pub mod tooth;
 
 pub use analysis::{quasi_static_analysis, QuasiStaticAnalysis};
 pub use geometry::{GearGeometry, GearPairGeometry};
-pub use report::{geometry_report, GeometryReport};
 pub use mesh::{averaged_stiffness_matrix, Mat12, MeshModel, Slice, Vec12};
+pub use report::{geometry_report, GeometryReport};
 
 use thiserror::Error;
 

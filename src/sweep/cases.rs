@@ -215,7 +215,11 @@ pub fn speed_range(from: f64, to: f64, step: f64) -> Result<Vec<f64>, ConfigErro
     }
     let n = ((to - from) / step + 1e-9).floor() as usize + 1;
     if n > 100_000 {
-        return Err(ConfigError::invalid("step", step, format!("{n} speeds is more than 100000")));
+        return Err(ConfigError::invalid(
+            "step",
+            step,
+            format!("{n} speeds is more than 100000"),
+        ));
     }
     Ok((0..n).map(|i| from + i as f64 * step).collect())
 }

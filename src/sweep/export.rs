@@ -5,8 +5,8 @@
 //! sweep's table, and Parquet ([`super::parquet`]).
 
 use super::runner::{read_results, Manifest, RESULTS};
-use crate::dynamics::CaseResult;
 use super::SweepError;
+use crate::dynamics::CaseResult;
 use serde_json::Value;
 use std::io::Write;
 use std::path::Path;
@@ -83,7 +83,12 @@ impl Table {
     pub fn write_csv(&self, out: &Path) -> Result<(), SweepError> {
         let io = |e| SweepError::io(out, e);
         let mut f = std::io::BufWriter::new(std::fs::File::create(out).map_err(io)?);
-        writeln!(f, "{}", self.columns.iter().map(|h| csv_text(h)).collect::<Vec<_>>().join(",")).map_err(io)?;
+        writeln!(
+            f,
+            "{}",
+            self.columns.iter().map(|h| csv_text(h)).collect::<Vec<_>>().join(",")
+        )
+        .map_err(io)?;
         for row in &self.rows {
             writeln!(f, "{}", row.iter().map(Cell::csv).collect::<Vec<_>>().join(",")).map_err(io)?;
         }
@@ -144,7 +149,10 @@ pub fn results_table(dir: &Path) -> Result<Table, SweepError> {
         .iter()
         .zip(&flat)
         .map(|(l, (ins, outs))| {
-            let mut row = vec![text(&l["case_id"]), l["index"].as_u64().map_or(Cell::Empty, Cell::Integer)];
+            let mut row = vec![
+                text(&l["case_id"]),
+                l["index"].as_u64().map_or(Cell::Empty, Cell::Integer),
+            ];
             row.extend(input_cols.iter().map(|k| cell(ins, k)));
             row.extend([text(&l["status"]), text(&l["failure_reason"]), text(&l["backend"])]);
             row.push(l["wall_time_s"].as_f64().map_or(Cell::Empty, Cell::Number));
@@ -169,9 +177,15 @@ pub fn export_csv(dir: &Path, out: &Path) -> Result<usize, SweepError> {
 /// dynamic coefficients and per-bearing operating points (`b1_…` to `b4_…`).
 pub fn speed_sweep_table(results: &[CaseResult]) -> Table {
     let gauges = results.first().map(|r| r.gauges.len()).unwrap_or_default();
-    let mut columns: Vec<String> = ["speed_rad_s", "torque_n_m", "spacing_mm", "status", "dynamic_coefficient_max"]
-        .map(String::from)
-        .to_vec();
+    let mut columns: Vec<String> = [
+        "speed_rad_s",
+        "torque_n_m",
+        "spacing_mm",
+        "status",
+        "dynamic_coefficient_max",
+    ]
+    .map(String::from)
+    .to_vec();
     columns.extend((1..=gauges).map(|i| format!("dynamic_coefficient_g{i}")));
     columns.extend(["dte_rms_um", "dte_peak_to_peak_um", "mesh_force_factor"].map(String::from));
     for b in 1..=4 {

@@ -46,7 +46,9 @@ fn flatten_outputs(prefix: &str, v: &Value, gauges: &[String], out: &mut Vec<(St
                             out.push((format!("{k}.{g}"), y.clone()));
                         }
                     }
-                    Value::Array(a) if a.iter().all(|y| y.get("name").is_some_and(Value::is_string)) && !a.is_empty() => {
+                    Value::Array(a)
+                        if a.iter().all(|y| y.get("name").is_some_and(Value::is_string)) && !a.is_empty() =>
+                    {
                         for y in a {
                             let name = y["name"].as_str().unwrap_or_default();
                             let mut rest = y.clone();
@@ -95,9 +97,15 @@ fn column_array(ty: &DataType, values: &[Option<&Value>]) -> ArrayRef {
         v.filter(|x| !x.is_null())
     }
     match ty {
-        DataType::Int64 => Arc::new(Int64Array::from_iter(values.iter().map(|v| leaf(v).and_then(Value::as_i64)))),
-        DataType::Float64 => Arc::new(Float64Array::from_iter(values.iter().map(|v| leaf(v).and_then(Value::as_f64)))),
-        DataType::Boolean => Arc::new(BooleanArray::from_iter(values.iter().map(|v| leaf(v).and_then(Value::as_bool)))),
+        DataType::Int64 => Arc::new(Int64Array::from_iter(
+            values.iter().map(|v| leaf(v).and_then(Value::as_i64)),
+        )),
+        DataType::Float64 => Arc::new(Float64Array::from_iter(
+            values.iter().map(|v| leaf(v).and_then(Value::as_f64)),
+        )),
+        DataType::Boolean => Arc::new(BooleanArray::from_iter(
+            values.iter().map(|v| leaf(v).and_then(Value::as_bool)),
+        )),
         DataType::List(f) if f.data_type() == &DataType::Float64 => {
             let mut b = ListBuilder::new(Float64Builder::new());
             for v in values {
