@@ -26,6 +26,7 @@ if [ ! -x "$venv/bin/python" ]; then
   python3 -m venv "$venv"
 fi
 py="$venv/bin/python"
+export PATH="$venv/bin:$PATH" # the maturin build backend runs `maturin` from PATH
 if ! "$py" -c 'import maturin, pytest, numpy, pandas, pyarrow' >/dev/null 2>&1; then
   echo "== pip install maturin pytest numpy pandas pyarrow"
   "$py" -m pip install -q --disable-pip-version-check 'maturin>=1.9,<2' pytest numpy pandas pyarrow

@@ -29,7 +29,8 @@ def main():
     ap.add_argument("--speeds", default="200,400,600", help="pinion speeds (rad/s)")
     ap.add_argument("--backend", default="auto", help="cpu, gpu or auto")
     ap.add_argument("--quick", action="store_true",
-                    help="4 mesh periods of 16 steps, 3 elements per span: seconds, for a smoke test")
+                    help="30 mesh periods of 16 steps (28 in the output window, so that every gauge's "
+                         "tooth meshes), 3 elements per span: seconds, for a smoke test")
     a = ap.parse_args()
 
     rig = gs.load_config()  # the paper's spur rig (configs/paper-spur.json)
@@ -44,7 +45,7 @@ def main():
         "design": {"type": "grid"},
     }
     if a.quick:
-        spec["set"] = {"simulation.mesh_periods": 4, "simulation.output_periods": 2,
+        spec["set"] = {"simulation.mesh_periods": 30, "simulation.output_periods": 28,
                        "simulation.steps_per_mesh_period": 16, "shafts.elements_per_span": 3}
     out = Path(a.out)
     df = gs.sweep(spec, out=out, backend=a.backend, progress=not a.quick)

@@ -20,7 +20,9 @@ from conftest import REPO, TINY, cli
 
 
 def spec(name, axes, **extra):
-    return {"name": name, "base": {"builtin": "paper_spur"}, "set": dict(TINY), "axes": axes,
+    swept = {a["path"] for a in axes}
+    return {"name": name, "base": {"builtin": "paper_spur"},
+            "set": {k: v for k, v in TINY.items() if k not in swept}, "axes": axes,
             "design": {"type": "grid"}, **extra}
 
 
@@ -93,8 +95,6 @@ def test_parquet_reads_back_equal_to_the_csv(mixed_dir):
             got = rows[i][pcol]
             if k is not None:
                 got = None if got is None else got[k]
-            if col == "failure_reason" and got is None:
-                got = ""
             assert same(got, None if isinstance(v, float) and math.isnan(v) else v), (col, pcol, got, v)
             checked += 1
     assert checked > 100
