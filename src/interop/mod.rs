@@ -19,7 +19,7 @@ pub enum ReadConfigError {
         path: String,
         /// Why.
         #[source]
-        source: rexs::RexsError,
+        source: Box<rexs::RexsError>,
     },
 }
 
@@ -30,7 +30,7 @@ pub fn read_config(path: &Path) -> Result<(RigConfig, Vec<String>), ReadConfigEr
     if rexs::is_rexs_path(path) {
         let imp = rexs::read_file(path, &rexs::ImportOptions::default()).map_err(|source| ReadConfigError::Rexs {
             path: path.display().to_string(),
-            source,
+            source: Box::new(source),
         })?;
         Ok((imp.config, imp.notes))
     } else {
