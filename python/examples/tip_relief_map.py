@@ -72,7 +72,8 @@ def main():
     ax.set_yticks(range(len(pivot.index)), [f"{y:g}" for y in pivot.index])
     ax.set_xlabel("bearing spacing E_p (mm)")
     ax.set_ylabel("pinion tip relief amplitude (µm)")
-    ax.set_title(f"max dynamic coefficient over {a.speeds} rad/s")
+    quick = " (--quick: short runs)" if a.quick else ""
+    ax.set_title(f"max dynamic coefficient at speeds {a.speeds} rad/s{quick}")
     fig.colorbar(im, ax=ax, label="dynamic coefficient (max over gauges and speeds)")
     fig.tight_layout()
     fig.savefig(out / "tip_relief_map.png", dpi=120)
