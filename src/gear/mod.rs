@@ -6,6 +6,7 @@ pub mod analysis;
 pub mod geometry;
 pub mod iso6336;
 pub mod mesh;
+pub mod report;
 pub mod root_stress;
 pub mod stiffness;
 pub mod tooth;
@@ -13,6 +14,7 @@ pub mod tooth;
 pub use analysis::{quasi_static_analysis, QuasiStaticAnalysis};
 pub use geometry::{GearGeometry, GearPairGeometry};
 pub use mesh::{averaged_stiffness_matrix, Mat12, MeshModel, Slice, Vec12};
+pub use report::{geometry_report, GeometryReport};
 
 use thiserror::Error;
 
