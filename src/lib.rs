@@ -10,6 +10,7 @@
 
 pub mod backend;
 pub mod bearing;
+pub mod calibrate;
 pub mod config;
 pub mod dynamics;
 pub mod error;
@@ -20,6 +21,7 @@ pub mod kernels;
 pub mod plot;
 pub mod run_up;
 pub mod samples;
+pub mod search;
 pub mod shaft;
 pub mod sweep;
 

@@ -27,6 +27,18 @@ pub struct Series {
     pub points: Vec<(f64, f64)>,
 }
 
+/// A polyline drawing an × of half-widths (dx, dy) centred on (x, y): a marker as a
+/// series (e.g. a paper's stated value on a simulated curve).
+pub fn cross(x: f64, y: f64, dx: f64, dy: f64) -> Vec<(f64, f64)> {
+    vec![
+        (x - dx, y - dy),
+        (x + dx, y + dy),
+        (x, y),
+        (x - dx, y + dy),
+        (x + dx, y - dy),
+    ]
+}
+
 /// A panel: title, axis labels and curves.
 #[derive(Debug, Clone)]
 pub struct Panel {

@@ -4,6 +4,7 @@
 mod backend;
 mod bearing;
 mod bench;
+mod calibrate;
 mod export;
 mod figures;
 mod geometry;
@@ -60,6 +61,8 @@ enum Command {
     Export(export::Args),
     /// Throughput of the cpu and gpu backends vs batch size (fields/s, slices/s, case-steps/s).
     Bench(bench::Args),
+    /// Identify a rig's unknowns from measured run-ups / resonances (docs/calibration.md).
+    Calibrate(calibrate::Args),
     /// JSON Schema of a rig config (or, with --sweep-spec, of a sweep spec), for editors.
     Schema(schema::Args),
 }
@@ -73,6 +76,7 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
         Command::Modes(a) => modes::run(a),
         Command::Run(a) => run::run(a),
         Command::Schema(a) => schema::run(a),
+        Command::Calibrate(a) => calibrate::run(a),
         Command::SpeedSweep(a) => speed_sweep::run(a),
         Command::Import(a) => import::run(a),
         Command::RexsExport(a) => rexs_export::run(a),

@@ -31,6 +31,11 @@ pub struct RigConfig {
     /// ignored by every computation.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub provenance: Option<Provenance>,
+    /// Where a calibrated config's identified values came from (`gearsweep calibrate`:
+    /// spec, data fitted on, bounds, identified values, misfit); ignored by every
+    /// computation.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub calibration: Option<serde_json::Value>,
 }
 
 /// Origin of an imported config: source file, format and the ids of the components

@@ -471,7 +471,7 @@ impl SweepRunner<'_> {
 
 /// `run_batch` with panics caught: after a panic the batch is rerun case by case on a
 /// fresh backend so that only the panicking case fails.
-fn guarded_batch(specs: &[CaseSpec], backend: &mut Box<dyn Backend>) -> Vec<Result<CaseResult, String>> {
+pub fn guarded_batch(specs: &[CaseSpec], backend: &mut Box<dyn Backend>) -> Vec<Result<CaseResult, String>> {
     use std::panic::{catch_unwind, AssertUnwindSafe};
     let opts = RunOptions::default();
     if let Ok(r) = catch_unwind(AssertUnwindSafe(|| run_batch(specs, backend.as_mut(), &opts))) {

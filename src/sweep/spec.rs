@@ -479,7 +479,8 @@ pub(crate) fn fmt_num(x: f64) -> String {
     format!("{x}")
 }
 
-fn resolve_base(base: &Base, dir: &Path) -> Result<RigConfig, SweepError> {
+/// Loads the base config of a spec (`dir`: the spec file's folder, for relative paths).
+pub fn resolve_base(base: &Base, dir: &Path) -> Result<RigConfig, SweepError> {
     match base {
         Base::Builtin(name) => match name.as_str() {
             "paper_spur" | "paper-spur" => Ok(crate::config::builtin(BuiltinRig::PaperSpur)),

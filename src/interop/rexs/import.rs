@@ -1189,6 +1189,7 @@ pub fn import_model(m: &Model, file_name: &str, format: &str, opts: &ImportOptio
         operating,
         simulation: settings.simulation,
         provenance: None,
+        calibration: None,
     };
     config.validate().map_err(|source| {
         let key = source.key().to_string();

@@ -1,0 +1,451 @@
+//! `gearsweep calibrate`: identifying a rig's unknowns from measurements (model
+//! updating). A calibration spec (`spec.rs`, docs/calibration.md) names the parameters
+//! with bounds and the measured targets on their operating points; the search
+//! (`crate::search`, differential evolution) runs a cheap modal pre-stage (tooth
+//! critical speeds from the linearised rig) and then a dynamic stage in which every
+//! generation is one batch of the lockstep engine; the answer gets a local
+//! identifiability analysis (finite-difference Jacobian of the residuals).
+//!
+//! Outputs in the result folder: `manifest.json`, `candidates.jsonl` (every evaluated
+//! candidate, resumable), `calibrated.json`, `report.json`, `report.md`,
+//! `convergence.png/svg` and `runups.png/svg` (simulated run-ups of the answer with
+//! the measured targets).
+
+pub mod evaluate;
+pub mod report;
+pub mod spec;
+
+pub use spec::{Calibration, CalibrationSpec};
+
+use crate::search::{CandidateLog, DifferentialEvolution, Evaluation, LoggedCandidate, Optimiser};
+use crate::sweep::progress::Progress;
+use crate::sweep::{make_backend, BackendChoice, SweepError};
+use evaluate::{dynamic_generation, dynamic_outcome, modal_generation, RunUp, TargetOutcome};
+use serde::{Deserialize, Serialize};
+use serde_json::{json, Value};
+use std::path::{Path, PathBuf};
+
+/// Identifiability threshold: a parameter whose move across its whole range changes the
+/// weighted residual vector by less than this (in tolerances) is not identifiable
+/// from the targets.
+pub const IDENTIFIABLE_SENSITIVITY: f64 = 0.5;
+
+/// Manifest of a calibration folder.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct CalibrationManifest {
+    /// "gearsweep".
+    pub tool: String,
+    /// Crate version.
+    pub version: String,
+    /// Spec hash.
+    pub spec_hash: String,
+    /// The spec.
+    pub spec: CalibrationSpec,
+}
+
+/// How to run a calibration.
+#[derive(Debug, Clone)]
+pub struct CalibrateOptions {
+    /// Result folder.
+    pub dir: PathBuf,
+    /// Continue a calibration in `dir`.
+    pub resume: bool,
+    /// Backend of the dynamic runs.
+    pub backend: BackendChoice,
+    /// Write figures.
+    pub figures: bool,
+}
+
+/// One evaluated candidate as the calibration sees it.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Scored {
+    /// Unit-cube point.
+    pub unit: Vec<f64>,
+    /// Parameter values.
+    pub values: Vec<f64>,
+    /// Weighted mean square residual (NaN/∞ for a failed candidate).
+    pub misfit: f64,
+    /// Per-target outcomes.
+    pub targets: Vec<TargetOutcome>,
+    /// Failure, if any.
+    pub failure: Option<String>,
+    /// Run-ups (dynamic candidates only; not logged).
+    #[serde(skip)]
+    pub runs: Vec<RunUp>,
+}
+
+/// The answer of a calibration.
+#[derive(Debug, Clone, Serialize)]
+pub struct CalibrationResult {
+    /// The best candidate.
+    pub best: Scored,
+    /// Best misfit after every generation: (stage, generation, misfit).
+    pub convergence: Vec<(String, usize, f64)>,
+    /// Identifiability per parameter.
+    pub identifiability: Vec<report::Identifiability>,
+    /// Candidates evaluated (incl. those taken from the log).
+    pub evaluated: usize,
+    /// Dynamic cases run now.
+    pub dynamic_cases_run: usize,
+    /// Wall time (s).
+    pub wall_s: f64,
+    /// Backend name.
+    pub backend: String,
+}
+
+fn misfit_of(cal: &Calibration, outcomes: &[TargetOutcome], modal_only: bool) -> f64 {
+    let (mut num, mut den) = (0.0, 0.0);
+    let mut k = 0;
+    for t in &cal.spec.targets {
+        let used = if modal_only { t.target.modal_surrogate() } else { true };
+        if !used {
+            continue;
+        }
+        if let Some(o) = outcomes.get(k) {
+            for r in &o.residuals {
+                num += t.weight * r * r;
+                den += t.weight;
+            }
+        }
+        k += 1;
+    }
+    if den > 0.0 {
+        num / den
+    } else {
+        0.0
+    }
+}
+
+/// Scores candidates of one stage: modal (surrogates of the targets that have one) or
+/// dynamic (every target; the modal-only `modal_frequency_hz` targets still modally).
+fn score(cal: &Calibration, units: &[Vec<f64>], dynamic: bool, backend: &mut Box<dyn Backend>) -> (Vec<Scored>, usize) {
+    let values: Vec<Vec<f64>> = units.iter().map(|u| cal.space.decode(u)).collect();
+    let modal = modal_generation(cal, &values, dynamic);
+    let mut cases = 0;
+    let runs = if dynamic {
+        let r = dynamic_generation(cal, &values, backend);
+        cases = r
+            .iter()
+            .filter_map(|x| x.as_ref().ok())
+            .map(|v| v.iter().map(|u| u.speeds_rad_s.len()).sum::<usize>())
+            .sum();
+        r
+    } else {
+        vec![Ok(Vec::new()); units.len()]
+    };
+    let out = units
+        .iter()
+        .zip(values)
+        .zip(modal.into_iter().zip(runs))
+        .map(|((u, x), (m, r))| match (m, r) {
+            (Ok(m), Ok(runs)) => {
+                let outcomes: Vec<TargetOutcome> = if dynamic {
+                    let mut mi = m.into_iter();
+                    (0..cal.spec.targets.len())
+                        .map(|ti| {
+                            if cal.spec.targets[ti].target.dynamic() {
+                                dynamic_outcome(cal, ti, &runs)
+                            } else {
+                                mi.next().expect("one modal outcome per modal target")
+                            }
+                        })
+                        .collect()
+                } else {
+                    m
+                };
+                Scored {
+                    unit: u.clone(),
+                    values: x,
+                    misfit: misfit_of(cal, &outcomes, !dynamic),
+                    targets: outcomes,
+                    failure: None,
+                    runs,
+                }
+            }
+            (Err(e), _) | (_, Err(e)) => Scored {
+                unit: u.clone(),
+                values: x,
+                misfit: f64::INFINITY,
+                targets: Vec::new(),
+                failure: Some(e),
+                runs: Vec::new(),
+            },
+        })
+        .collect();
+    (out, cases)
+}
+
+use crate::backend::Backend;
+
+/// Evaluates one generation (from the log where it is there already), logs it.
+#[allow(clippy::too_many_arguments)]
+fn generation(
+    cal: &Calibration,
+    log: &mut CandidateLog,
+    stage: &str,
+    g: usize,
+    units: &[Vec<f64>],
+    dynamic: bool,
+    backend: &mut Box<dyn Backend>,
+    need_runs: bool,
+) -> Result<(Vec<Scored>, usize), SweepError> {
+    let mut out: Vec<Option<Scored>> = vec![None; units.len()];
+    let mut todo = Vec::new();
+    for (i, u) in units.iter().enumerate() {
+        match log.lookup(stage, g, i, u) {
+            Some(c) if !need_runs => {
+                out[i] = serde_json::from_value::<Scored>(c.details.clone()).ok();
+                if out[i].is_none() {
+                    todo.push(i);
+                }
+            }
+            _ => todo.push(i),
+        }
+    }
+    let mut cases = 0;
+    if !todo.is_empty() {
+        let pts: Vec<Vec<f64>> = todo.iter().map(|&i| units[i].clone()).collect();
+        let (scored, n) = score(cal, &pts, dynamic, backend);
+        cases = n;
+        let mut logged = Vec::new();
+        for (&i, s) in todo.iter().zip(scored) {
+            if log.lookup(stage, g, i, &units[i]).is_none() {
+                logged.push(LoggedCandidate {
+                    stage: stage.into(),
+                    generation: g,
+                    index: i,
+                    unit: units[i].clone(),
+                    evaluation: evaluation_of(&s),
+                    details: serde_json::to_value(&s).expect("scores serialise"),
+                });
+            }
+            out[i] = Some(s);
+        }
+        log.append(&logged)?;
+    }
+    Ok((
+        out.into_iter().map(|s| s.expect("every candidate scored")).collect(),
+        cases,
+    ))
+}
+
+fn evaluation_of(s: &Scored) -> Evaluation {
+    if s.misfit.is_finite() {
+        Evaluation::single(s.misfit)
+    } else {
+        Evaluation::failed()
+    }
+}
+
+/// Runs a calibration into `opts.dir` (see the module doc).
+pub fn run(
+    cal: &Calibration,
+    opts: &CalibrateOptions,
+    progress: &mut Progress,
+) -> Result<CalibrationResult, SweepError> {
+    let t0 = std::time::Instant::now();
+    let dir = &opts.dir;
+    std::fs::create_dir_all(dir).map_err(|e| SweepError::io(dir, e))?;
+    let _lock = crate::sweep::runner::DirLock::acquire(dir)?;
+    let mpath = dir.join("manifest.json");
+    if mpath.exists() {
+        let text = std::fs::read_to_string(&mpath).map_err(|e| SweepError::io(&mpath, e))?;
+        let m: CalibrationManifest =
+            serde_json::from_str(&text).map_err(|e| SweepError::dir(dir, format!("manifest.json unreadable: {e}")))?;
+        if !opts.resume {
+            return Err(SweepError::dir(
+                dir,
+                format!(
+                    "already holds a calibration (spec `{}`, hash {}): pass --resume to continue it, or choose another --out",
+                    m.spec.name, m.spec_hash
+                ),
+            ));
+        }
+        if m.spec_hash != cal.hash {
+            return Err(SweepError::dir(
+                dir,
+                format!(
+                    "was written by another spec (hash {}); this spec hashes to {}: choose another --out",
+                    m.spec_hash, cal.hash
+                ),
+            ));
+        }
+    } else {
+        let m = CalibrationManifest {
+            tool: "gearsweep".into(),
+            version: env!("CARGO_PKG_VERSION").into(),
+            spec_hash: cal.hash.clone(),
+            spec: cal.spec.clone(),
+        };
+        std::fs::write(&mpath, serde_json::to_string_pretty(&m).expect("serialise"))
+            .map_err(|e| SweepError::io(&mpath, e))?;
+    }
+    let mut log = CandidateLog::open(&dir.join("candidates.jsonl"), opts.resume)?;
+    let mut backend = make_backend(opts.backend)?;
+    let backend_name = backend.name();
+    let s = &cal.spec.search;
+    let dim = cal.space.dim();
+    let any_dynamic = cal.spec.targets.iter().any(|t| t.target.dynamic());
+    let any_modal = cal.spec.targets.iter().any(|t| t.target.modal_surrogate());
+    let modal_gens = if any_modal { s.modal.generations } else { 0 };
+    let dyn_gens = if any_dynamic { s.dynamic.generations + 1 } else { 0 };
+    let total = if modal_gens > 0 {
+        (modal_gens + 1) * s.modal.population
+    } else {
+        0
+    } + dyn_gens * s.dynamic.population
+        + 2 * dim;
+    progress.start(total, 0);
+    let mut done = 0;
+    let mut convergence = Vec::new();
+    let mut evaluated = 0;
+    let mut cases = 0;
+    let mut best: Option<Scored> = None;
+    let keep_best = |b: &mut Option<Scored>, sc: &[Scored]| {
+        for x in sc {
+            if b.as_ref().is_none_or(|y| x.misfit < y.misfit) {
+                *b = Some(x.clone());
+            }
+        }
+    };
+    // Modal pre-stage.
+    let mut ranked: Vec<Vec<f64>> = Vec::new();
+    if modal_gens > 0 {
+        let mut de = DifferentialEvolution::new(dim, s.de(s.modal));
+        for g in 0..=modal_gens {
+            let pts = de.ask();
+            let (sc, _) = generation(cal, &mut log, "modal", g, &pts, false, &mut backend, false)?;
+            evaluated += sc.len();
+            de.tell(sc.iter().map(evaluation_of).collect());
+            if !any_dynamic {
+                keep_best(&mut best, &sc);
+            }
+            done += sc.len();
+            progress.update(done, 0);
+            convergence.push(("modal".into(), g, de.best().map_or(f64::NAN, |b| b.1.objectives[0])));
+        }
+        let (members, scores) = de.population();
+        let mut idx: Vec<usize> = (0..members.len()).collect();
+        idx.sort_by(|&a, &b| scores[a].objectives[0].total_cmp(&scores[b].objectives[0]));
+        ranked = idx.into_iter().map(|i| members[i].clone()).collect();
+    }
+    // Dynamic stage.
+    if any_dynamic {
+        let n = s.dynamic.population;
+        let mut init: Vec<Vec<f64>> = ranked.into_iter().take(n).collect();
+        let mut filler = DifferentialEvolution::new(
+            dim,
+            crate::search::DeSettings {
+                population: n,
+                ..s.de(s.dynamic)
+            },
+        );
+        let lhs = filler.ask();
+        init.extend(lhs.into_iter().take(n.saturating_sub(init.len())));
+        let mut de = DifferentialEvolution::with_initial(dim, s.de(s.dynamic), init);
+        for g in 0..dyn_gens {
+            let pts = de.ask();
+            let (sc, c) = generation(cal, &mut log, "dynamic", g, &pts, true, &mut backend, false)?;
+            cases += c;
+            evaluated += sc.len();
+            de.tell(sc.iter().map(evaluation_of).collect());
+            keep_best(&mut best, &sc);
+            done += sc.len();
+            progress.update(done, 0);
+            convergence.push(("dynamic".into(), g, de.best().map_or(f64::NAN, |b| b.1.objectives[0])));
+        }
+    }
+    let mut best = best.ok_or_else(|| SweepError::dir(dir, "no candidate was evaluated"))?;
+    // The answer's run-ups (for the figures) and the identifiability Jacobian: one batch.
+    let h = s.jacobian_step;
+    let mut pts = Vec::new();
+    for j in 0..dim {
+        for sign in [1.0, -1.0] {
+            let mut u = best.unit.clone();
+            u[j] = (u[j] + sign * h).clamp(0.0, 1.0);
+            pts.push(u);
+        }
+    }
+    if any_dynamic {
+        pts.push(best.unit.clone());
+    }
+    let (sc, c) = generation(
+        cal,
+        &mut log,
+        "jacobian",
+        0,
+        &pts,
+        any_dynamic,
+        &mut backend,
+        any_dynamic && opts.figures,
+    )?;
+    cases += c;
+    if any_dynamic {
+        best.runs = sc.last().map(|x| x.runs.clone()).unwrap_or_default();
+    }
+    done += sc.len();
+    progress.update(done, 0);
+    progress.finish(done, 0);
+    let identifiability = report::identifiability(cal, &best, &sc[..2 * dim], h);
+    let result = CalibrationResult {
+        best,
+        convergence,
+        identifiability,
+        evaluated,
+        dynamic_cases_run: cases,
+        wall_s: t0.elapsed().as_secs_f64(),
+        backend: backend_name,
+    };
+    report::write(cal, &result, dir, opts.figures)?;
+    Ok(result)
+}
+
+/// The calibrated config: the base (without the spec's `set`, which are run settings)
+/// with the identified values and a `calibration` provenance block.
+pub fn calibrated_config(cal: &Calibration, r: &CalibrationResult, spec_name: &str) -> Result<Value, SweepError> {
+    let base_cfg = crate::sweep::spec::resolve_base(&cal.spec.base, &cal.dir)?;
+    let mut v = serde_json::to_value(&base_cfg).expect("configs serialise");
+    for ((path, _), &x) in cal.space.variables.iter().zip(&r.best.values) {
+        crate::sweep::cases::apply_number(&mut v, "parameters", path, crate::sweep::cases::round_sig(x))?;
+    }
+    let params: Vec<Value> = cal
+        .spec
+        .parameters
+        .iter()
+        .zip(&r.best.values)
+        .zip(&r.identifiability)
+        .map(|((p, &x), id)| {
+            json!({"path": p.path, "value": crate::sweep::cases::round_sig(x), "min": p.min, "max": p.max,
+                   "scale": p.scale, "identifiable": id.identifiable})
+        })
+        .collect();
+    let targets: Vec<Value> = cal
+        .spec
+        .targets
+        .iter()
+        .zip(&r.best.targets)
+        .map(|(t, o)| json!({"target": t.target.name(), "at": t.at, "measured": t.value.map(Value::from).unwrap_or(json!(t.values)),
+                             "simulated": o.simulated.iter().map(|&x| crate::sweep::cases::number(x)).collect::<Vec<_>>(),
+                             "residuals": o.residuals.iter().map(|&x| crate::sweep::cases::number(x)).collect::<Vec<_>>()}))
+        .collect();
+    if let Value::Object(m) = &mut v {
+        m.insert(
+            "calibration".into(),
+            json!({
+                "note": "calibrated values: identified by `gearsweep calibrate` within bounds declared before the fit",
+                "spec": spec_name,
+                "spec_hash": cal.hash,
+                "fitted_on": cal.spec.description,
+                "parameters": params,
+                "misfit_weighted_mean_square": crate::sweep::cases::number(r.best.misfit),
+                "targets": targets,
+            }),
+        );
+    }
+    Ok(v)
+}
+
+/// The result folder's default: `gearsweep-out/calibrate/NAME`.
+pub fn default_dir(cal: &Calibration) -> PathBuf {
+    Path::new("gearsweep-out").join("calibrate").join(&cal.spec.name)
+}

@@ -1,0 +1,116 @@
+//! `candidates.jsonl`: every evaluated candidate, one JSON line each, appended and
+//! fsynced per generation. A resumed search replays the same seeded optimiser and takes
+//! the evaluations of candidates already in the log instead of running them again, so
+//! an interrupted search resumes where it stopped and ends with the same answer.
+
+use super::Evaluation;
+use crate::sweep::SweepError;
+use serde_json::Value;
+use std::collections::HashMap;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// One logged candidate.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct LoggedCandidate {
+    /// Search stage (`modal`, `dynamic`, `jacobian`, …).
+    pub stage: String,
+    /// Generation within the stage.
+    pub generation: usize,
+    /// Index within the generation.
+    pub index: usize,
+    /// Unit-cube coordinates.
+    pub unit: Vec<f64>,
+    /// The evaluation told to the optimiser.
+    pub evaluation: Evaluation,
+    /// Whatever the caller records with it (values, per-target misfits, status).
+    pub details: Value,
+}
+
+/// The candidate log of one search directory.
+#[derive(Debug)]
+pub struct CandidateLog {
+    path: PathBuf,
+    file: std::fs::File,
+    known: HashMap<(String, usize, usize), LoggedCandidate>,
+    /// Lines dropped on opening (a torn last line of a killed run).
+    pub dropped_torn_line: bool,
+}
+
+impl CandidateLog {
+    /// Opens (`resume`) or creates the log at `path`. Without `resume` an existing
+    /// non-empty log is refused, so that results are never overwritten.
+    pub fn open(path: &Path, resume: bool) -> Result<CandidateLog, SweepError> {
+        let mut known = HashMap::new();
+        let mut dropped = false;
+        if path.exists() && std::fs::metadata(path).is_ok_and(|m| m.len() > 0) {
+            if !resume {
+                return Err(SweepError::dir(
+                    path.parent().unwrap_or(Path::new(".")),
+                    "already holds candidates.jsonl: pass --resume to continue, or choose another --out",
+                ));
+            }
+            let text = std::fs::read_to_string(path).map_err(|e| SweepError::io(path, e))?;
+            let mut good = 0usize;
+            for line in text.split_inclusive('\n') {
+                if !line.ends_with('\n') {
+                    dropped = true;
+                    break;
+                }
+                match serde_json::from_str::<LoggedCandidate>(line) {
+                    Ok(c) => {
+                        known.insert((c.stage.clone(), c.generation, c.index), c);
+                        good += line.len();
+                    }
+                    Err(_) => {
+                        dropped = true;
+                        break;
+                    }
+                }
+            }
+            if dropped {
+                let f = std::fs::OpenOptions::new()
+                    .write(true)
+                    .open(path)
+                    .map_err(|e| SweepError::io(path, e))?;
+                f.set_len(good as u64)
+                    .and_then(|_| f.sync_all())
+                    .map_err(|e| SweepError::io(path, e))?;
+            }
+        }
+        let file = std::fs::OpenOptions::new()
+            .create(true)
+            .append(true)
+            .open(path)
+            .map_err(|e| SweepError::io(path, e))?;
+        Ok(CandidateLog {
+            path: path.to_path_buf(),
+            file,
+            known,
+            dropped_torn_line: dropped,
+        })
+    }
+
+    /// The logged candidate at (stage, generation, index) if its coordinates are `unit`
+    /// (a log of another search does not match).
+    pub fn lookup(&self, stage: &str, generation: usize, index: usize, unit: &[f64]) -> Option<&LoggedCandidate> {
+        self.known
+            .get(&(stage.to_string(), generation, index))
+            .filter(|c| c.unit.as_slice() == unit)
+    }
+
+    /// Appends candidates and fsyncs.
+    pub fn append(&mut self, items: &[LoggedCandidate]) -> Result<(), SweepError> {
+        let mut buf = String::new();
+        for c in items {
+            buf.push_str(&serde_json::to_string(c).expect("candidates serialise"));
+            buf.push('\n');
+            self.known.insert((c.stage.clone(), c.generation, c.index), c.clone());
+        }
+        self.file
+            .write_all(buf.as_bytes())
+            .and_then(|_| self.file.flush())
+            .and_then(|_| self.file.sync_data())
+            .map_err(|e| SweepError::io(&self.path, e))
+    }
+}
