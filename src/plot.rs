@@ -27,16 +27,12 @@ pub struct Series {
     pub points: Vec<(f64, f64)>,
 }
 
-/// A polyline drawing an × of half-widths (dx, dy) centred on (x, y): a marker as a
-/// series (e.g. a paper's stated value on a simulated curve).
-pub fn cross(x: f64, y: f64, dx: f64, dy: f64) -> Vec<(f64, f64)> {
-    vec![
-        (x - dx, y - dy),
-        (x + dx, y + dy),
-        (x, y),
-        (x - dx, y + dy),
-        (x + dx, y - dy),
-    ]
+/// A closed polyline drawing a diamond of half-widths (dx, dy) centred on (x, y): a
+/// marker as a series (e.g. a paper's stated value on a simulated curve). A diamond,
+/// not an ×: plotters joins wide polylines with miters, and the 180° turns of an ×
+/// drawn as one polyline become long spikes.
+pub fn diamond(x: f64, y: f64, dx: f64, dy: f64) -> Vec<(f64, f64)> {
+    vec![(x - dx, y), (x, y + dy), (x + dx, y), (x, y - dy), (x - dx, y)]
 }
 
 /// A panel: title, axis labels and curves.

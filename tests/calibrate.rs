@@ -226,3 +226,22 @@ fn bad_input_names_key_and_value() {
     let e = refused("kind", &with(&|v| v["targets"][0]["target"] = json!("peak_speed")));
     assert!(e.contains("targets[0].target") || e.contains("targets.0.target"), "{e}");
 }
+
+#[test]
+fn shipped_calibration_specs_parse_and_their_keys_are_in_the_schema() {
+    // `gearsweep schema --calibration-spec` is generated from the parser's types; every
+    // top-level key of the shipped specs is one of its properties, and the specs pass
+    // every check (parameters, bounds against the config's validation, targets).
+    let (code, out, err) = common::gearsweep(&["schema", "--calibration-spec"]);
+    assert_eq!(code, 0, "{err}");
+    let schema: Value = serde_json::from_str(&out).unwrap();
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/calibration");
+    for e in std::fs::read_dir(dir).unwrap() {
+        let p = e.unwrap().path();
+        let spec: Value = serde_json::from_str(&std::fs::read_to_string(&p).unwrap()).unwrap();
+        for k in spec.as_object().unwrap().keys() {
+            assert!(schema["properties"].get(k).is_some(), "{}: {k}", p.display());
+        }
+        gearsweep::calibrate::Calibration::load(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+    }
+}

@@ -1,30 +1,47 @@
-//! Reproduction of the paper's findings (Baguet & Velex, §4, Figs. 4–6) that the model
-//! reproduces with the rig of `configs/` (choices in docs/paper-rig.md, never tuned to a
-//! figure). Tolerances are the reading accuracy of the figures.
+//! Reproduction of the paper's findings (Baguet & Velex, §4, Figs. 4–9) on the
+//! CALIBRATED rigs `configs/paper-spur-calibrated.json` and
+//! `configs/paper-helical-calibrated.json`: three values the paper does not give (motor
+//! coupling torsional and lateral stiffness, motor inertia) identified by
+//! `gearsweep calibrate configs/calibration/paper-spur.json` on Fig. 4 only (claims
+//! (a) and (b), spur, 1540 N·m, both spacings), within bounds declared in
+//! docs/paper-rig.md before the fit. Claims (c) 770 N·m and (d) helical are
+//! predictions with those values, no refit. The claims are read as issue 12 does
+//! (`gearsweep::run_up`): the top critical speed is the resonance peak at the highest
+//! speed in the range, the maximum amplification the largest coefficient anywhere.
+//! Tolerances are the paper's reading accuracy as issue 12 states them.
 //!
-//! Not asserted here, because the model does not reproduce them (see the note on issue
-//! 5 and docs/paper-rig.md): the spur pair's HIGHEST peak lies at ≈ 270 rad/s (the
-//! pinion shaft's torsional mode under the mesh, 1.69) rather than at ≈ 550 rad/s, and
-//! the main high-speed critical speed sits at ≈ 620 rad/s (spur) / 630 rad/s (helical)
-//! rather than ≈ 550 / 540 rad/s.
+//! Asserted: what the calibrated rigs reproduce. Not asserted, because they do not
+//! (docs/paper-results.md has every claim with numbers): (b) the top critical speed
+//! above 600 rad/s at 320 mm and above the 640 mm one (it falls, 525 → 450 rad/s: the
+//! mesh modes do not rise with the shorter span, docs/shaft-modes.md), and the
+//! 300–350 rad/s band being *significantly* higher (+4% only); (d) the helical main
+//! critical speed at 500–580 rad/s on PA2.
 //!
-//! Runs are shortened to 64 mesh periods (window: the last 32, the start transient has
-//! decayed by e^-15 there under 4% damping) and the speed grids are coarse, so the file
-//! takes about a minute on two cores; `gearsweep speed-sweep` draws the full curves.
+//! Runs are the calibration's: 64 mesh periods (window: the last 32), 150–700 rad/s in
+//! 25 rad/s steps, so the file runs 92 cases (one to two minutes on two cores).
 
 use gearsweep::backend::CpuBackend;
-use gearsweep::config::{builtin, BuiltinRig, RigConfig};
+use gearsweep::config::{load, RigConfig};
 use gearsweep::dynamics::{run_batch, CaseResult, CaseSpec, RunOptions};
+use gearsweep::run_up::{band_mean, gauge_max, max_value, peaks, top_peak, DEFAULT_MIN_PROMINENCE};
 
-fn short(rig: BuiltinRig) -> RigConfig {
-    let mut c = builtin(rig);
+fn calibrated(name: &str) -> RigConfig {
+    let mut c = load(format!("{}/configs/{name}", env!("CARGO_MANIFEST_DIR"))).unwrap();
+    assert!(c.calibration.is_some(), "{name} carries its calibration provenance");
     c.simulation.mesh_periods = 64;
     c.simulation.output_periods = 32;
     c
 }
 
-fn sweep(cfg: &RigConfig, speeds: &[f64], torque: f64, spacing: f64) -> Vec<CaseResult> {
-    let specs: Vec<CaseSpec> = speeds.iter().map(|&w| CaseSpec::new(cfg, w, torque, spacing)).collect();
+fn speeds() -> Vec<f64> {
+    (0..23).map(|i| 150.0 + 25.0 * i as f64).collect()
+}
+
+fn sweep(cfg: &RigConfig, torque: f64, spacing: f64) -> Vec<CaseResult> {
+    let specs: Vec<CaseSpec> = speeds()
+        .iter()
+        .map(|&w| CaseSpec::new(cfg, w, torque, spacing))
+        .collect();
     let r: Vec<CaseResult> = run_batch(&specs, &mut CpuBackend::new(), &RunOptions::default())
         .into_iter()
         .map(|(r, _)| r)
@@ -35,78 +52,84 @@ fn sweep(cfg: &RigConfig, speeds: &[f64], torque: f64, spacing: f64) -> Vec<Case
     r
 }
 
-fn dc_max(r: &CaseResult) -> f64 {
-    r.dynamic_coefficient.iter().cloned().fold(0.0, f64::max)
+/// Largest dynamic coefficient over the gauges, per speed.
+fn curve(r: &[CaseResult]) -> Vec<f64> {
+    r.iter().map(|x| gauge_max(&x.dynamic_coefficient)).collect()
 }
 
-/// Speed of the largest dynamic coefficient in `r`.
-fn peak(r: &[CaseResult]) -> f64 {
-    r.iter()
-        .max_by(|a, b| dc_max(a).total_cmp(&dc_max(b)))
-        .unwrap()
-        .speed_rad_s
-}
-
-#[test]
-fn critical_speeds_do_not_move_with_load() {
-    // Fig. 5: at 770 and 1540 N·m "the tooth critical speeds are unchanged" — the peak
-    // speeds agree within 5% (paper's reading), here on 10 rad/s grids around both
-    // tooth critical speeds of the 640 mm rig.
-    let c = short(BuiltinRig::PaperSpur);
-    let low: Vec<f64> = (0..5).map(|i| 250.0 + 10.0 * i as f64).collect();
-    let high: Vec<f64> = (0..5).map(|i| 600.0 + 10.0 * i as f64).collect();
-    for band in [low, high] {
-        let a = sweep(&c, &band, 1540.0, 640.0);
-        let b = sweep(&c, &band, 770.0, 640.0);
-        let (pa, pb) = (peak(&a), peak(&b));
-        assert!(
-            (pa / pb - 1.0).abs() <= 0.05,
-            "peak at {pa} (1540 N·m) vs {pb} rad/s (770 N·m)"
-        );
-        // A peak, not a band edge.
-        assert!(pa > band[0] && pa < band[4], "peak {pa} at the edge of {band:?}");
-    }
+fn peak_speeds(y: &[f64]) -> Vec<f64> {
+    peaks(&speeds(), y, DEFAULT_MIN_PROMINENCE)
+        .iter()
+        .map(|p| p.speed_rad_s)
+        .collect()
 }
 
 #[test]
-fn minimum_spacing_raises_the_300_350_band() {
-    // Fig. 4(b): with the bearings at 320 mm "the speed range 300–350 rad/s exhibits
-    // significantly higher stress levels" than at 640 mm: compare the band means.
-    let c = short(BuiltinRig::PaperSpur);
-    let band = [300.0, 310.0, 320.0, 330.0, 340.0, 350.0];
-    let mean = |r: &[CaseResult]| r.iter().map(dc_max).sum::<f64>() / r.len() as f64;
-    let wide = mean(&sweep(&c, &band, 1540.0, 640.0));
-    let narrow = mean(&sweep(&c, &band, 1540.0, 320.0));
+fn figs_4_to_6_on_the_calibrated_rigs() {
+    let c = calibrated("paper-spur-calibrated.json");
+    let s = speeds();
+    let spur640 = sweep(&c, 1540.0, 640.0);
+    let wide = curve(&spur640);
+    let narrow = curve(&sweep(&c, 1540.0, 320.0));
+    // (a) Fig. 4a, 640 mm: top critical speed ≈ 550 rad/s (500–600), maximum ≈ 1.6
+    // (1.3–2.0), three major response peaks (at least three peaks of prominence ≥ 0.05).
+    let top = top_peak(&s, &wide, DEFAULT_MIN_PROMINENCE).expect("a peak").speed_rad_s;
     assert!(
-        narrow > wide,
-        "300–350 rad/s mean: {narrow} (320 mm) vs {wide} (640 mm)"
+        (500.0..=600.0).contains(&top),
+        "top critical speed {top} rad/s; peaks {:?}",
+        peak_speeds(&wide)
     );
+    let m = max_value(&wide);
+    assert!((1.3..=2.0).contains(&m), "maximum {m}");
+    assert!(peak_speeds(&wide).len() >= 3, "peaks {:?}", peak_speeds(&wide));
+    // (b) Fig. 4b, 320 mm, the parts reproduced: the 300–350 rad/s band is higher than at
+    // 640 mm, and secondary peaks of the 640 mm curve are no longer clear (fewer peaks).
+    let (bw, bn) = (band_mean(&s, &wide, 300.0, 350.0), band_mean(&s, &narrow, 300.0, 350.0));
+    assert!(bn > bw, "300–350 rad/s band: {bn} (320 mm) vs {bw} (640 mm)");
+    assert!(
+        peak_speeds(&narrow).len() < peak_speeds(&wide).len(),
+        "peaks 320 mm {:?} vs 640 mm {:?}",
+        peak_speeds(&narrow),
+        peak_speeds(&wide)
+    );
+    // (c) Fig. 5, prediction: at 770 N·m "the tooth critical speeds are unchanged":
+    // the top critical speeds agree within 5% (the paper's reading) and every peak of
+    // the 770 N·m curve has one at 1540 N·m within 5%.
+    let half = curve(&sweep(&c, 770.0, 640.0));
+    let top_half = top_peak(&s, &half, DEFAULT_MIN_PROMINENCE).expect("a peak").speed_rad_s;
+    assert!(
+        (top_half / top - 1.0).abs() <= 0.05,
+        "top critical speed {top_half} (770 N·m) vs {top} (1540 N·m)"
+    );
+    let pw = peak_speeds(&wide);
+    for p in peak_speeds(&half) {
+        assert!(
+            pw.iter().any(|q| (q / p - 1.0).abs() <= 0.05),
+            "peak at {p} rad/s (770 N·m) has no match in {pw:?} (1540 N·m)"
+        );
+    }
+    // (d) Fig. 6 and §4, prediction with the spur-identified values: the helical
+    // amplification is lower than the spur one (1.3 vs 1.6), and the four gauges differ
+    // (spread > 10% of their mean at the helical maximum); spur gauges agree within 3%.
+    let hel = sweep(&calibrated("paper-helical-calibrated.json"), 1540.0, 640.0);
+    let (mh, ms) = (max_value(&curve(&hel)), m);
+    assert!(mh < ms, "helical {mh} vs spur {ms}");
+    let g = at_max(&hel);
+    let mean = g.iter().sum::<f64>() / g.len() as f64;
+    assert!(spread(&g) > 0.1 * mean, "helical gauges {g:?}");
+    let gs = at_max(&spur640);
+    assert!(spread(&gs) < 0.03 * max_value(&gs), "spur gauges {gs:?}");
 }
 
-#[test]
-fn helical_amplification_is_lower_and_differs_across_gauges() {
-    // Fig. 6 and §4: for the helical pair "the dynamic amplifications of the tooth fillet
-    // stress are less marked than for spur gears (1.3 versus 1.6)" and the "dynamic stress
-    // distribution appears as nonuniform across the tooth face width". Checked on a grid
-    // through both resonance regions: the helical maximum stays below the spur one, and
-    // at the helical maximum the four gauges spread by more than 10% of their mean.
-    let speeds = [
-        150.0, 250.0, 270.0, 280.0, 290.0, 350.0, 450.0, 550.0, 610.0, 620.0, 630.0,
-    ];
-    let spur = sweep(&short(BuiltinRig::PaperSpur), &speeds, 1540.0, 640.0);
-    let hel = sweep(&short(BuiltinRig::PaperHelical), &speeds, 1540.0, 640.0);
-    let max = |r: &[CaseResult]| r.iter().map(dc_max).fold(0.0, f64::max);
-    let (ms, mh) = (max(&spur), max(&hel));
-    assert!(mh < ms, "helical {mh} vs spur {ms}");
-    assert!(ms > 1.3 && mh > 1.0, "both pairs resonate: spur {ms}, helical {mh}");
-    let top = hel.iter().max_by(|a, b| dc_max(a).total_cmp(&dc_max(b))).unwrap();
-    let g = &top.dynamic_coefficient;
-    let mean = g.iter().sum::<f64>() / g.len() as f64;
-    let spread = g.iter().cloned().fold(f64::MIN, f64::max) - g.iter().cloned().fold(f64::MAX, f64::min);
-    assert!(spread > 0.1 * mean, "gauges {g:?}");
-    // Spur and aligned: the gauges agree closely at the spur maximum (within 3%).
-    let ts = spur.iter().max_by(|a, b| dc_max(a).total_cmp(&dc_max(b))).unwrap();
-    let s = &ts.dynamic_coefficient;
-    let spread_s = s.iter().cloned().fold(f64::MIN, f64::max) - s.iter().cloned().fold(f64::MAX, f64::min);
-    assert!(spread_s < 0.03 * dc_max(ts), "spur gauges {s:?}");
+/// The gauges' dynamic coefficients at the speed of the largest one.
+fn at_max(r: &[CaseResult]) -> Vec<f64> {
+    r.iter()
+        .max_by(|a, b| gauge_max(&a.dynamic_coefficient).total_cmp(&gauge_max(&b.dynamic_coefficient)))
+        .unwrap()
+        .dynamic_coefficient
+        .clone()
+}
+
+fn spread(g: &[f64]) -> f64 {
+    g.iter().cloned().fold(f64::MIN, f64::max) - g.iter().cloned().fold(f64::MAX, f64::min)
 }

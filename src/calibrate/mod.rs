@@ -193,7 +193,9 @@ fn generation(
     let mut todo = Vec::new();
     for (i, u) in units.iter().enumerate() {
         match log.lookup(stage, g, i, u) {
-            Some(c) if !need_runs => {
+            // The run-ups are not logged: with `need_runs` the last point (the answer)
+            // is run again.
+            Some(c) if !(need_runs && i + 1 == units.len()) => {
                 out[i] = serde_json::from_value::<Scored>(c.details.clone()).ok();
                 if out[i].is_none() {
                     todo.push(i);

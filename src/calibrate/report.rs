@@ -3,7 +3,7 @@
 
 use super::spec::{speeds_of, Calibration, TargetKind};
 use super::{CalibrationResult, Scored, IDENTIFIABLE_SENSITIVITY};
-use crate::plot::{cross, write_figure, Panel, Series};
+use crate::plot::{diamond, write_figure, Panel, Series};
 use crate::sweep::cases::number;
 use crate::sweep::SweepError;
 use serde::Serialize;
@@ -169,7 +169,7 @@ pub fn write(cal: &Calibration, r: &CalibrationResult, dir: &Path, figures: bool
     }
     let _ = writeln!(
         md,
-        "\nFigures: `convergence.png`, `runups.png` (simulated run-ups of the answer, × = measured targets)."
+        "\nFigures: `convergence.png`, `runups.png` (simulated run-ups of the answer, ◇ = measured targets)."
     );
     let p = dir.join("report.md");
     std::fs::write(&p, md).map_err(|e| SweepError::io(&p, e))?;
@@ -180,26 +180,39 @@ pub fn write(cal: &Calibration, r: &CalibrationResult, dir: &Path, figures: bool
 }
 
 fn figures_of(cal: &Calibration, r: &CalibrationResult, dir: &Path) -> Result<(), String> {
+    // Generations numbered on across the stages; the dynamic stage's points drawn as
+    // diamonds too (it may have a single generation).
     let mut series = Vec::new();
+    let offset = r.convergence.iter().filter(|c| c.0 == "modal").count();
     for stage in ["modal", "dynamic"] {
         let pts: Vec<(f64, f64)> = r
             .convergence
             .iter()
             .filter(|c| c.0 == stage)
-            .map(|c| (c.1 as f64, c.2.max(1e-12).log10()))
+            .map(|c| {
+                let x = c.1 as f64 + if stage == "dynamic" { offset as f64 } else { 0.0 };
+                (x, c.2.max(1e-12).log10())
+            })
             .collect();
-        if !pts.is_empty() {
-            series.push(Series {
-                label: format!("{stage} stage"),
-                points: pts,
-            });
+        if pts.is_empty() {
+            continue;
         }
+        // The dynamic stage as diamonds joined in order (it may have one generation).
+        let points = if stage == "dynamic" {
+            pts.iter().flat_map(|&(x, y)| diamond(x, y, 0.3, 0.01)).collect()
+        } else {
+            pts
+        };
+        series.push(Series {
+            label: format!("{stage} stage"),
+            points,
+        });
     }
     write_figure(
         &dir.join("convergence"),
         &[Panel {
             title: format!("{}: best misfit per generation", cal.spec.name),
-            x_label: "generation".into(),
+            x_label: "generation (modal, then dynamic)".into(),
             y_label: "log10 misfit".into(),
             series,
             circle: None,
@@ -248,12 +261,12 @@ fn figures_of(cal: &Calibration, r: &CalibrationResult, dir: &Path) -> Result<()
                             &y,
                             v,
                         ));
-                        marks.extend(cross(v, yy, dx, dy));
+                        marks.extend(diamond(v, yy, dx, dy));
                     }
                 }
                 TargetKind::CriticalSpeedsRadS => {
                     for &v in t.values.iter().flatten() {
-                        marks.extend(cross(
+                        marks.extend(diamond(
                             v,
                             crate::calibrate::evaluate::interp(&run.speeds_rad_s, &y, v),
                             dx,
