@@ -104,7 +104,8 @@ fn a_rexs_model_can_be_the_base() {
     // A broken model is refused under the spec key `base.path`.
     let dir = tmp("rexs-base");
     std::fs::write(dir.join("bad.rexsj"), "{ not json").unwrap();
-    let spec = json!({"name": "r", "base": {"path": dir.join("bad.rexsj").to_str().unwrap()}});
+    let spec = json!({"name": "r", "base": {"path": dir.join("bad.rexsj").to_str().unwrap()},
+        "axes": [{"path": "operating.speed_rad_s", "values": [300]}]});
     let (key, msg) = reject(&spec);
     assert_eq!(key, "base.path", "{msg}");
 }

@@ -27,6 +27,12 @@ pub fn run(a: Args) -> Result<ExitCode> {
         s.failed,
         a.out.display()
     );
+    if let Some(sum) = gearsweep::sweep::Manifest::read(&a.out)?.summary {
+        for w in sum.warning_lines() {
+            eprintln!("  {w}");
+        }
+        eprintln!("  {}", sum.line());
+    }
     Ok(if s.failed == 0 {
         ExitCode::SUCCESS
     } else {

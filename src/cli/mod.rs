@@ -86,7 +86,23 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
 
 /// Loads CONFIG (`.json`, or a REXS `.rexsj`/`.rexs` model, imported strictly: unsupported
 /// components refuse the file), or the built-in paper spur rig when none is given.
+/// Prints the config's plausibility warnings (values outside their typical range) on stderr.
 pub fn load_config(path: Option<&std::path::Path>) -> Result<RigConfig> {
+    let cfg = load_config_quiet(path)?;
+    warn_plausibility(&cfg);
+    Ok(cfg)
+}
+
+/// Prints `warning: …` on stderr for each plausibility warning of `cfg`.
+pub fn warn_plausibility(cfg: &RigConfig) {
+    for w in cfg.plausibility_warnings() {
+        eprintln!("warning: {w}");
+    }
+}
+
+/// [`load_config`] without the warnings, for commands that change the config first
+/// (they print the warnings of the config they run).
+pub fn load_config_quiet(path: Option<&std::path::Path>) -> Result<RigConfig> {
     use anyhow::Context;
     use gearsweep::interop::rexs;
     Ok(match path {
@@ -98,9 +114,28 @@ pub fn load_config(path: Option<&std::path::Path>) -> Result<RigConfig> {
             }
             imp.config
         }
-        Some(p) => config::load(p)?,
+        Some(p) => config::load(p).map_err(|e| match looks_like_sweep_spec(p) {
+            true => anyhow::anyhow!(
+                "{e}\n  {} looks like a sweep spec (it has `base` and `axes`/`design`), not a rig config: run it with `gearsweep sweep {}`",
+                p.display(),
+                p.display()
+            ),
+            false => e.into(),
+        })?,
         None => config::builtin(BuiltinRig::PaperSpur),
     })
+}
+
+/// Whether the JSON file at `p` has the top-level keys of a sweep spec (`base` and
+/// `axes` or `design`).
+fn looks_like_sweep_spec(p: &std::path::Path) -> bool {
+    let Ok(text) = std::fs::read_to_string(p) else {
+        return false;
+    };
+    let Ok(serde_json::Value::Object(top)) = serde_json::from_str::<serde_json::Value>(&text) else {
+        return false;
+    };
+    top.contains_key("base") && (top.contains_key("axes") || top.contains_key("design"))
 }
 
 /// The bearing spacing of a case (mm): `--spacing-mm` or the config's. The flag is

@@ -36,7 +36,7 @@ pub struct Args {
 
 /// Runs `gearsweep run`.
 pub fn run(a: Args) -> Result<ExitCode> {
-    let mut cfg = super::load_config(a.config.as_deref())?;
+    let mut cfg = super::load_config_quiet(a.config.as_deref())?;
     if let Some(n) = a.mesh_periods {
         cfg.simulation.set_mesh_periods(n);
     }
@@ -46,6 +46,12 @@ pub fn run(a: Args) -> Result<ExitCode> {
     let mut backend = a.backend.build()?;
     let spec = CaseSpec::new(&cfg, speed, torque, spacing);
     spec.config.validate()?;
+    // The null-coefficient warning comes from the run itself (which gauges did not mesh).
+    for w in spec.config.plausibility_warnings() {
+        if !w.contains("null dynamic coefficients") {
+            eprintln!("warning: {w}");
+        }
+    }
     let (r, hist) = run_case(
         &spec,
         backend.as_mut(),

@@ -116,7 +116,7 @@ fn csv_text(s: &str) -> String {
 
 /// Runs `gearsweep speed-sweep`.
 pub fn run(a: Args) -> Result<ExitCode> {
-    let mut cfg = super::load_config(a.config.as_deref())?;
+    let mut cfg = super::load_config_quiet(a.config.as_deref())?;
     if let Some(n) = a.mesh_periods {
         cfg.simulation.set_mesh_periods(n);
     }
@@ -125,6 +125,10 @@ pub fn run(a: Args) -> Result<ExitCode> {
     let spacing = super::spacing_flag(&cfg, a.spacing_mm)?;
     let mut backend = a.backend.build()?;
     CaseSpec::new(&cfg, speeds[0], torque, spacing).config.validate()?;
+    // Warnings of the fastest case (the speed-dependent ones are largest there).
+    let last = CaseSpec::new(&cfg, speeds[speeds.len() - 1], torque, spacing);
+    last.config.validate()?;
+    super::warn_plausibility(&last.config);
     std::fs::create_dir_all(&a.out).with_context(|| format!("cannot create {}", a.out.display()))?;
     let specs: Vec<CaseSpec> = speeds
         .iter()
@@ -137,9 +141,16 @@ pub fn run(a: Args) -> Result<ExitCode> {
         spacing,
         backend.name()
     );
+    // Each result's warnings: its config's plausibility warnings, then the run's own.
     let results: Vec<CaseResult> = run_batch(&specs, backend.as_mut(), &RunOptions::default())
         .into_iter()
-        .map(|(r, _)| r)
+        .zip(&specs)
+        .map(|((mut r, _), spec)| {
+            let mut w = spec.config.plausibility_warnings();
+            w.append(&mut r.warnings);
+            r.warnings = w;
+            r
+        })
         .collect();
     let mut jl = std::fs::File::create(a.out.join("results.jsonl"))?;
     for r in &results {
@@ -155,12 +166,15 @@ pub fn run(a: Args) -> Result<ExitCode> {
         super::figures::speed_sweep_figures(&a.out, &cfg.name, &results, spacing)?;
     }
     let failed = results.iter().filter(|r| r.status != "ok").count();
-    eprintln!(
-        "speed-sweep: {} cases, {} failed, written to {}",
-        results.len(),
-        failed,
-        a.out.display()
-    );
+    let mut summary = gearsweep::sweep::summary::Summary::default();
+    for r in &results {
+        let null = !r.dynamic_coefficient.iter().any(|x| x.is_finite());
+        summary.add(r.status == "ok", null, &r.warnings);
+    }
+    for w in summary.warning_lines() {
+        eprintln!("  {w}");
+    }
+    eprintln!("speed-sweep: {}; written to {}", summary.line(), a.out.display());
     Ok(if failed == 0 {
         ExitCode::SUCCESS
     } else {

@@ -27,7 +27,8 @@ const PAPER_STUDY: [(&str, &str); 2] = [
 /// Arguments of `gearsweep sweep`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Sweep spec (JSON, see configs/sweeps/); the built-in paper study when left out.
+    /// Sweep spec (JSON, see configs/sweeps/), or a result directory (its manifest's
+    /// spec; --out defaults to it); the built-in paper study when left out.
     spec: Option<PathBuf>,
     /// Result directory; `gearsweep-out/<spec name>` by default (`gearsweep-out` for the paper study).
     #[arg(long)]
@@ -50,6 +51,9 @@ pub struct Args {
     /// Backend: cpu, gpu or auto (gpu when available, else cpu).
     #[arg(long, default_value = "auto")]
     backend: String,
+    /// GPU adapter whose name contains NAME (case-insensitive); sets GEARSWEEP_ADAPTER.
+    #[arg(long)]
+    adapter: Option<String>,
     /// Cases per lockstep batch (results are fsynced per batch); the spec's or 2 × cores.
     #[arg(long)]
     batch_size: Option<usize>,
@@ -71,12 +75,24 @@ pub struct Args {
 /// Runs `gearsweep sweep`.
 pub fn run(a: Args) -> Result<ExitCode> {
     let backend: BackendChoice = a.backend.parse()?;
+    if let Some(name) = &a.adapter {
+        // Read by the backend factory (`AdapterChoice::any`); set before any thread starts work.
+        std::env::set_var("GEARSWEEP_ADAPTER", name);
+    }
     let shard = match &a.shard {
         Some(s) => Some(Shard::parse(s)?),
         None => Shard::from_slurm(|k| std::env::var(k).ok())?,
     };
     let mut studies: Vec<(PathBuf, Sweep)> = Vec::new();
     match &a.spec {
+        Some(path) if path.join(gearsweep::sweep::runner::MANIFEST).is_file() => {
+            // A result directory: its manifest's resolved spec (base inline), into itself.
+            let m = gearsweep::sweep::Manifest::read(path)?;
+            let text = serde_json::to_string(&m.spec)?;
+            let sweep = load(&text, path, a.mesh_periods)
+                .with_context(|| format!("the spec of {}", path.join("manifest.json").display()))?;
+            studies.push((a.out.clone().unwrap_or_else(|| path.clone()), sweep));
+        }
         Some(path) => {
             let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
             let dir = path.parent().unwrap_or(Path::new("."));
@@ -142,6 +158,14 @@ pub fn run(a: Args) -> Result<ExitCode> {
                 s.cases, s.ran, s.skipped, s.failed_total, s.wall_s, s.backend
             );
         }
+        // The summary goes into the manifest whether or not it is printed.
+        let summary = gearsweep::sweep::summary::write_summary(out)?;
+        if !a.quiet {
+            for w in summary.warning_lines() {
+                eprintln!("  {w}");
+            }
+            eprintln!("  {}", summary.line());
+        }
         any_failed |= s.failed_total > 0;
         if a.spec.is_none() && !a.no_plots && shard.is_none() {
             paper_figures(out)?;
@@ -159,12 +183,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
 
 /// Parses a spec, with `--mesh-periods` folded into its `set`.
 fn load(text: &str, dir: &Path, mesh_periods: Option<usize>) -> Result<Sweep> {
-    let de = &mut serde_json::Deserializer::from_str(text);
-    let mut spec: gearsweep::sweep::SweepSpec =
-        serde_path_to_error::deserialize(de).map_err(|e| gearsweep::sweep::SweepError::Parse {
-            key: e.path().to_string(),
-            message: e.into_inner().to_string(),
-        })?;
+    let mut spec = gearsweep::sweep::SweepSpec::parse(text)?;
     if let Some(n) = mesh_periods {
         let probe = Sweep::from_spec(spec.clone(), dir)?.base_config();
         spec.set.insert("simulation.mesh_periods".into(), n as f64);
@@ -225,9 +244,13 @@ fn dry_run(
     if n == 0 {
         return Ok(());
     }
-    // Calibration: a few cases spread over the list, at 2 and at 4 mesh periods.
+    for w in advance_warnings(sweep, &cases) {
+        println!("  {w}");
+    }
+    // Calibration: a few cases spread over the list (mid-strata, so that a grid's fast
+    // axis — often the speed — is not sampled at its first value only).
     let k = n.min(cores.max(2));
-    let picks: Vec<usize> = (0..k).map(|i| i * n / k).collect();
+    let picks: Vec<usize> = (0..k).map(|i| (2 * i + 1) * n / (2 * k)).collect();
     let mut cfgs = Vec::new();
     for &i in &picks {
         if let Ok(c) = sweep.config_of(&cases[i]) {
@@ -291,6 +314,27 @@ fn dry_run(
     }
     println!("  results: about {} KiB of results.jsonl", n * 3);
     Ok(())
+}
+
+/// The plausibility warnings the cases' configs give, before anything runs: up to
+/// 2000 cases spread over the list are checked, grouped by key with their counts.
+fn advance_warnings(sweep: &Sweep, cases: &[gearsweep::sweep::Case]) -> Vec<String> {
+    let step = cases.len().div_ceil(2000).max(1);
+    let mut s = gearsweep::sweep::summary::Summary::default();
+    let mut checked = 0;
+    for c in cases.iter().step_by(step) {
+        if let Ok(cfg) = sweep.config_of(c) {
+            let w = cfg.plausibility_warnings();
+            let null = gearsweep::config::plausibility::null_dynamic_coefficient_reason(&cfg).is_some();
+            s.add(true, null, &w);
+            checked += 1;
+        }
+    }
+    let mut lines = s.warning_lines();
+    if step > 1 && !lines.is_empty() {
+        lines.push(format!("(warnings counted over {checked} of {} cases)", cases.len()));
+    }
+    lines
 }
 
 fn human(s: f64) -> String {

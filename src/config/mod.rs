@@ -8,6 +8,7 @@
 
 mod error;
 mod load;
+pub mod plausibility;
 mod types;
 mod validate;
 

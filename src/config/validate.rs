@@ -346,6 +346,12 @@ impl RigConfig {
             1.0,
             false,
         )?;
-        Ok(())
+        super::plausibility::check_physical(self)
+    }
+
+    /// Values inside their physical range but outside the typical one, and settings
+    /// that make outputs null (see [`super::plausibility`]).
+    pub fn plausibility_warnings(&self) -> Vec<String> {
+        super::plausibility::warnings(self)
     }
 }

@@ -9,7 +9,8 @@
 //! - [`shard`]: `--shard i/n`, Slurm array variables, merging shard directories;
 //! - [`export`]: CSV from the JSON lines;
 //! - [`maps`]: heat maps over two axes and line plots over one;
-//! - [`progress`]: progress bar on a terminal, plain lines otherwise.
+//! - [`progress`]: progress bar on a terminal, plain lines otherwise;
+//! - [`summary`]: counts of ok/failed cases, null outputs and warnings (manifest, final line).
 
 pub mod cases;
 mod error;
@@ -19,6 +20,7 @@ pub mod progress;
 pub mod runner;
 pub mod shard;
 pub mod spec;
+pub mod summary;
 
 pub use cases::Case;
 pub use error::SweepError;

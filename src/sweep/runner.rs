@@ -109,6 +109,9 @@ pub struct Manifest {
     pub merged_from: Vec<String>,
     /// The resolved spec (base config inline).
     pub spec: SweepSpec,
+    /// Counts after the last run or merge: ok, failed, null outputs, warnings.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub summary: Option<super::summary::Summary>,
 }
 
 impl Manifest {
@@ -328,8 +331,11 @@ impl SweepRunner<'_> {
                 return Err(SweepError::dir(
                     dir,
                     format!(
-                        "was written by another spec (hash {}, `{}`); this spec hashes to {}: refusing to mix their results, choose another --out",
-                        m.spec_hash, m.spec.name, self.sweep.hash
+                        "was written by another spec (hash {}, `{}`); this spec hashes to {}: refusing to mix their results. {}",
+                        m.spec_hash,
+                        m.spec.name,
+                        self.sweep.hash,
+                        super::spec::resume_hint(&m.spec, &self.sweep.spec)
                     ),
                 ));
             }
@@ -337,9 +343,14 @@ impl SweepRunner<'_> {
                 return Err(SweepError::dir(
                     dir,
                     format!(
-                        "holds shard {} but this run is shard {}",
+                        "holds shard {} but this run is shard {}: {}",
                         Shard::describe(m.shard),
-                        Shard::describe(self.shard)
+                        Shard::describe(self.shard),
+                        match m.shard {
+                            Some(s) => format!("resume it with `--shard {}/{}`", s.index, s.count),
+                            None => "it holds the whole sweep: resume it without --shard (and no SLURM_ARRAY_TASK_ID)"
+                                .into(),
+                        }
                     ),
                 ));
             }
@@ -379,6 +390,7 @@ impl SweepRunner<'_> {
                     .map_or(0, |d| d.as_secs()),
                 merged_from: Vec::new(),
                 spec: self.sweep.spec.clone(),
+                summary: None,
             }
             .write(dir)?;
         }
@@ -545,6 +557,9 @@ pub fn record(
     backend: &str,
     wall_time_s: f64,
 ) -> Value {
+    // Plausibility warnings of the case's config, then the run's own.
+    let mut warnings = sweep.config_of(case).map_or(Vec::new(), |c| c.plausibility_warnings());
+    warnings.extend(result.iter().flat_map(|r| r.warnings.iter().cloned()));
     serde_json::json!({
         "case_id": case.id,
         "index": case.index,
@@ -554,5 +569,6 @@ pub fn record(
         "backend": backend,
         "wall_time_s": number(wall_time_s),
         "outputs": result.map_or(Value::Null, outputs_json),
+        "warnings": warnings,
     })
 }

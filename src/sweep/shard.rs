@@ -141,7 +141,11 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<MergeSummary, SweepError> {
         if file.torn {
             return Err(SweepError::dir(
                 dir,
-                format!("{RESULTS} ends in a torn line (the run was killed): finish it with `gearsweep sweep SPEC --out {} --resume` first", dir.display()),
+                format!(
+                    "{RESULTS} ends in a torn line (the run was killed): finish it first with `gearsweep sweep {} --resume{}`",
+                    dir.display(),
+                    m.shard.map_or(String::new(), |s| format!(" --shard {}/{}", s.index, s.count))
+                ),
             ));
         }
         if let Some((d0, m0)) = &first {
@@ -224,6 +228,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<MergeSummary, SweepError> {
         shard: None,
         backend: backends.join(", "),
         merged_from: dirs.iter().map(|d| d.display().to_string()).collect(),
+        summary: Some(super::summary::Summary::of_records(by_index.values().map(|(_, l)| l))),
         ..m0
     }
     .write(out)?;

@@ -62,6 +62,43 @@ pub struct SweepSpec {
     pub batch_size: Option<usize>,
 }
 
+impl SweepSpec {
+    /// Parses a spec from JSON text. Before the typed parse, the top level is checked
+    /// as a whole: every missing required key is named at once, and a spec that sweeps
+    /// nothing (no `axes` and no `design`) is refused. An explicit `{"type": "grid"}`
+    /// without axes is defined as one case: the base alone.
+    pub fn parse(text: &str) -> Result<SweepSpec, SweepError> {
+        let parse_err = |e: serde_path_to_error::Error<serde_json::Error>| SweepError::Parse {
+            key: e.path().to_string(),
+            message: e.into_inner().to_string(),
+        };
+        if let Ok(Value::Object(top)) = serde_json::from_str::<Value>(text) {
+            let missing: Vec<&str> = ["name", "base"].into_iter().filter(|k| !top.contains_key(*k)).collect();
+            if !missing.is_empty() {
+                let list: Vec<String> = missing.iter().map(|k| format!("`{k}`")).collect();
+                return Err(SweepError::Parse {
+                    key: ".".into(),
+                    message: format!(
+                        "missing required key{} {} (a spec needs `name` and `base`, then `axes` and/or `design`; see `gearsweep schema --sweep-spec`)",
+                        if missing.len() > 1 { "s" } else { "" },
+                        list.join(" and ")
+                    ),
+                });
+            }
+            let no_axes = top.get("axes").is_none_or(|a| a.as_array().is_some_and(Vec::is_empty));
+            if no_axes && !top.contains_key("design") {
+                return Err(SweepError::invalid(
+                    "axes",
+                    top.get("axes").map_or("(missing)".to_string(), |a| a.to_string()),
+                    "the spec sweeps nothing: add an axis (`{\"path\": …, \"values\": […]}`), or a `design` (`{\"type\": \"cases\", …}`; `{\"type\": \"grid\"}` without axes runs the base once)",
+                ));
+            }
+        }
+        let de = &mut serde_json::Deserializer::from_str(text);
+        serde_path_to_error::deserialize(de).map_err(parse_err)
+    }
+}
+
 /// Where the base config comes from.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "snake_case", deny_unknown_fields)]
@@ -186,12 +223,7 @@ pub struct Sweep {
 impl Sweep {
     /// Parses a spec from JSON text; a `base.path` is relative to `dir`.
     pub fn from_json_str(text: &str, dir: &Path) -> Result<Sweep, SweepError> {
-        let de = &mut serde_json::Deserializer::from_str(text);
-        let spec: SweepSpec = serde_path_to_error::deserialize(de).map_err(|e| SweepError::Parse {
-            key: e.path().to_string(),
-            message: e.into_inner().to_string(),
-        })?;
-        Sweep::from_spec(spec, dir)
+        Sweep::from_spec(SweepSpec::parse(text)?, dir)
     }
 
     /// Reads and checks a spec file.
@@ -722,4 +754,76 @@ fn latin_hypercube(domains: &[AxisDomain], integer: &[bool], samples: usize, see
         }
     }
     rows
+}
+
+/// The leaves of a JSON value by dotted path (`set.simulation.mesh_periods`,
+/// `axes[0].values`, `base.inline.shafts.bearing_spacing_mm`); arrays of numbers are
+/// one leaf.
+fn leaves(v: &Value, prefix: &str, out: &mut BTreeMap<String, Value>) {
+    match v {
+        Value::Object(m) => {
+            for (k, x) in m {
+                let p = if prefix.is_empty() {
+                    k.clone()
+                } else {
+                    format!("{prefix}.{k}")
+                };
+                leaves(x, &p, out);
+            }
+        }
+        Value::Array(a) if a.iter().any(|x| x.is_object() || x.is_array()) => {
+            for (i, x) in a.iter().enumerate() {
+                leaves(x, &format!("{prefix}[{i}]"), out);
+            }
+        }
+        _ => {
+            out.insert(prefix.to_string(), v.clone());
+        }
+    }
+}
+
+/// The spec keys whose values differ between `a` and `b` (`batch_size` left out: it
+/// is not part of the hash), as `key: a → b` with `none` for a key one of them lacks.
+pub fn spec_differences(a: &SweepSpec, b: &SweepSpec) -> Vec<String> {
+    let flat = |s: &SweepSpec| {
+        let mut m = BTreeMap::new();
+        let mut s = s.clone();
+        s.batch_size = None;
+        leaves(&serde_json::to_value(&s).expect("specs serialise"), "", &mut m);
+        m
+    };
+    let (fa, fb) = (flat(a), flat(b));
+    let mut keys: Vec<&String> = fa.keys().chain(fb.keys()).collect();
+    keys.sort();
+    keys.dedup();
+    let show = |v: Option<&Value>| v.map_or("none".to_string(), |v| v.to_string());
+    keys.into_iter()
+        .filter(|k| fa.get(*k) != fb.get(*k))
+        .map(|k| format!("{k}: {} → {}", show(fa.get(k)), show(fb.get(k))))
+        .collect()
+}
+
+/// What to change so that a run of spec `now` may resume a directory written by spec
+/// `dir`: the differing keys, and the flag that restores `--mesh-periods` when that is
+/// the difference.
+pub fn resume_hint(dir: &SweepSpec, now: &SweepSpec) -> String {
+    let diff = spec_differences(dir, now);
+    let shown: Vec<&str> = diff.iter().take(6).map(String::as_str).collect();
+    let mut hint = format!(
+        "The specs differ in {} key{} (directory → this run): {}{}",
+        diff.len(),
+        if diff.len() == 1 { "" } else { "s" },
+        shown.join("; "),
+        if diff.len() > 6 { "; …" } else { "" }
+    );
+    let mp = "set.simulation.mesh_periods";
+    if diff.iter().any(|d| d.starts_with(mp)) {
+        match dir.set.get("simulation.mesh_periods") {
+            Some(n) => hint += &format!(". The directory was run with `--mesh-periods {n}`: add it to resume"),
+            None => hint += ". The directory was run without --mesh-periods: leave it out to resume",
+        }
+    } else {
+        hint += ". Resume with the directory's own spec (`gearsweep sweep DIR --resume`) or choose another --out";
+    }
+    hint
 }

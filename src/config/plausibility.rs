@@ -1,0 +1,216 @@
+//! Plausibility of a valid config: for each quantity with units a *physical* range
+//! (outside it the input is an error: a wrong unit, a typo) and a *typical* range
+//! (outside it a warning, printed by every command and stored in a sweep's results).
+//!
+//! The ranges are engineering choices for industrial spur/helical stages on plain
+//! journal bearings (documented in docs/paper-rig.md § Plausibility ranges); the
+//! paper rig sits inside every typical range. [`RULES`] lists them for the schema.
+
+use super::{ConfigError, RigConfig};
+
+/// One plausibility rule: the quantity it checks, its unit and its two ranges.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Rule {
+    /// The config key the rule is reported on (`{b}` stands for `pinion`/`gear`).
+    pub key: &'static str,
+    /// The quantity checked (may be derived from the key, e.g. a ratio).
+    pub quantity: &'static str,
+    /// Unit of the ranges.
+    pub unit: &'static str,
+    /// Outside `[lo, hi]`: an error.
+    pub physical: [f64; 2],
+    /// Outside `[lo, hi]`: a warning.
+    pub typical: [f64; 2],
+}
+
+/// Clearance ratio c/R of a journal bearing (‰). Below 0.1 ‰ no film forms on a
+/// real journal (c would be below the surface roughness and the thermal growth);
+/// above 10 ‰ it is not a journal bearing; 0.3–3 ‰ is the usual design range.
+pub const CLEARANCE_RATIO: Rule = Rule {
+    key: "bearings.{b}.radial_clearance_um",
+    quantity: "clearance ratio c/R",
+    unit: "‰",
+    physical: [0.1, 10.0],
+    typical: [0.3, 3.0],
+};
+
+/// Length-to-diameter ratio L/D of a journal bearing (–).
+pub const LENGTH_RATIO: Rule = Rule {
+    key: "bearings.{b}.length_mm",
+    quantity: "bearing L/D",
+    unit: "-",
+    physical: [0.05, 4.0],
+    typical: [0.2, 1.5],
+};
+
+/// Bearing spacing E_p (gear centre to each bearing centre) in bearing lengths of the
+/// longer bearing: below 1 the bearing overlaps the gear body or its twin (a spacing
+/// in metres or centimetres instead of millimetres); below 2 the bearing sits against
+/// the gear; above 40 the shaft is a long flexible rotor, not a gearbox shaft.
+pub const SPACING_IN_BEARING_LENGTHS: Rule = Rule {
+    key: "shafts.bearing_spacing_mm",
+    quantity: "bearing spacing / bearing length",
+    unit: "-",
+    physical: [1.0, f64::INFINITY],
+    typical: [2.0, 40.0],
+};
+
+/// Pitch-line velocity of the pinion (m/s) at the working pitch circle. Above 200 m/s
+/// no steel gear rim holds (centrifugal hoop stress ρv² ≈ 310 MPa plus the tooth
+/// loads); above 60 m/s it is a high-speed (turbo) gear needing accuracy grade ≤ 4.
+pub const PITCH_LINE_VELOCITY: Rule = Rule {
+    key: "operating.speed_rad_s",
+    quantity: "pitch-line velocity",
+    unit: "m/s",
+    physical: [0.0, 200.0],
+    typical: [0.0, 60.0],
+};
+
+/// Oil supply temperature (°C).
+pub const SUPPLY_TEMPERATURE: Rule = Rule {
+    key: "lubricant.supply_temperature_c",
+    quantity: "oil supply temperature",
+    unit: "°C",
+    physical: [-20.0, 150.0],
+    typical: [20.0, 90.0],
+};
+
+/// All rules, for the schema.
+pub const RULES: [Rule; 5] = [
+    CLEARANCE_RATIO,
+    LENGTH_RATIO,
+    SPACING_IN_BEARING_LENGTHS,
+    PITCH_LINE_VELOCITY,
+    SUPPLY_TEMPERATURE,
+];
+
+/// One checked value: the key it is reported on, its value, and the derived quantity.
+struct Check {
+    rule: Rule,
+    key: String,
+    value: f64,
+    quantity: f64,
+}
+
+/// Pitch-line velocity of the pinion (m/s): Ω₁ · r_w1, with the working pitch radius
+/// r_w1 = a_w · z₁ / (z₁ + z₂).
+pub fn pitch_line_velocity_m_s(cfg: &RigConfig) -> f64 {
+    let g = &cfg.gears;
+    let (z1, z2) = (g.pinion.teeth as f64, g.gear.teeth as f64);
+    let rw1_m = g.centre_distance_mm * 1e-3 * z1 / (z1 + z2);
+    cfg.operating.speed_rad_s * rw1_m
+}
+
+fn checks(cfg: &RigConfig) -> Vec<Check> {
+    let mut out = Vec::new();
+    for (b, bc) in [("pinion", &cfg.bearings.pinion), ("gear", &cfg.bearings.gear)] {
+        out.push(Check {
+            rule: CLEARANCE_RATIO,
+            key: format!("bearings.{b}.radial_clearance_um"),
+            value: bc.radial_clearance_um,
+            quantity: bc.radial_clearance_um * 1e-3 / (0.5 * bc.diameter_mm) * 1e3,
+        });
+        out.push(Check {
+            rule: LENGTH_RATIO,
+            key: format!("bearings.{b}.length_mm"),
+            value: bc.length_mm,
+            quantity: bc.length_mm / bc.diameter_mm,
+        });
+    }
+    let s = &cfg.shafts;
+    if s.pinion.bearing_positions_mm.is_none() || s.gear.bearing_positions_mm.is_none() {
+        let l = cfg.bearings.pinion.length_mm.max(cfg.bearings.gear.length_mm);
+        out.push(Check {
+            rule: SPACING_IN_BEARING_LENGTHS,
+            key: "shafts.bearing_spacing_mm".into(),
+            value: s.bearing_spacing_mm,
+            quantity: s.bearing_spacing_mm / l,
+        });
+    }
+    out.push(Check {
+        rule: PITCH_LINE_VELOCITY,
+        key: "operating.speed_rad_s".into(),
+        value: cfg.operating.speed_rad_s,
+        quantity: pitch_line_velocity_m_s(cfg),
+    });
+    out.push(Check {
+        rule: SUPPLY_TEMPERATURE,
+        key: "lubricant.supply_temperature_c".into(),
+        value: cfg.lubricant.supply_temperature_c,
+        quantity: cfg.lubricant.supply_temperature_c,
+    });
+    out
+}
+
+fn describe(c: &Check, range: [f64; 2], what: &str) -> String {
+    let r = &c.rule;
+    let q = if c.rule.quantity == "oil supply temperature" {
+        String::new()
+    } else {
+        format!(" gives a {} of {:.3} {}", r.quantity, c.quantity, r.unit)
+    };
+    let hi = if range[1].is_finite() {
+        format!("{}", range[1])
+    } else {
+        "∞".into()
+    };
+    format!("{q}, outside the {what} range [{}, {hi}] {}", range[0], r.unit)
+}
+
+/// The first value outside its physical range, as an error naming the key, the value
+/// and the limit (called by [`RigConfig::validate`]).
+pub fn check_physical(cfg: &RigConfig) -> Result<(), ConfigError> {
+    for c in checks(cfg) {
+        let [lo, hi] = c.rule.physical;
+        if !(c.quantity >= lo && c.quantity <= hi) {
+            return Err(ConfigError::invalid(
+                c.key.clone(),
+                c.value,
+                format!(
+                    "{} (wrong unit?)",
+                    describe(&c, c.rule.physical, "physical").trim_start_matches(", ")
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Warnings for values inside their physical range but outside the typical one, and
+/// for settings that make an output come out null: `key = value: why`.
+pub fn warnings(cfg: &RigConfig) -> Vec<String> {
+    let mut out = Vec::new();
+    for c in checks(cfg) {
+        let [lo, hi] = c.rule.typical;
+        if !(c.quantity >= lo && c.quantity <= hi) {
+            out.push(format!(
+                "{} = {}:{}",
+                c.key,
+                c.value,
+                describe(&c, c.rule.typical, "typical").trim_start_matches(',')
+            ));
+        }
+    }
+    if let Some(w) = null_dynamic_coefficient_reason(cfg) {
+        out.push(format!(
+            "simulation.output_periods = {}: {w}",
+            cfg.simulation.output_periods
+        ));
+    }
+    out
+}
+
+/// Why the dynamic coefficients of a case will be null, when the config says so in
+/// advance: an output window shorter than one pinion revolution (z₁ mesh periods, plus
+/// the two a gauge's tooth needs to cross the zone of contact) leaves gauged teeth
+/// that never mesh in it.
+pub fn null_dynamic_coefficient_reason(cfg: &RigConfig) -> Option<String> {
+    let z1 = cfg.gears.pinion.teeth as usize;
+    let n = cfg.simulation.output_periods;
+    (!cfg.gears.gauges.is_empty() && n < z1 + 2).then(|| {
+        format!(
+            "null dynamic coefficients: output window ({n} mesh periods) shorter than one pinion revolution ({z1} mesh periods), so gauged teeth may never mesh in it (simulation.output_periods ≥ {} covers it)",
+            z1 + 2
+        )
+    })
+}

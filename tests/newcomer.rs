@@ -1,0 +1,384 @@
+//! Issue 17, "a newcomer's first hour": every item of its "what went wrong" list, as
+//! the binary answers it. Runs are tiny (4 cases at 8 mesh periods, ≈ 1 s each).
+
+mod common;
+
+use common::gearsweep;
+use gearsweep::config::{builtin, plausibility, BuiltinRig};
+use serde_json::{json, Value};
+use std::path::{Path, PathBuf};
+
+/// A fresh scratch directory under the target dir.
+fn scratch(name: &str) -> PathBuf {
+    let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join("newcomer").join(name);
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn write(dir: &Path, name: &str, v: &Value) -> String {
+    let p = dir.join(name);
+    std::fs::write(&p, serde_json::to_string_pretty(v).unwrap()).unwrap();
+    p.to_str().unwrap().to_string()
+}
+
+/// 2 spacings × 2 speeds of the paper spur rig.
+fn tiny_spec() -> Value {
+    json!({"name": "tiny", "base": {"builtin": "paper_spur"},
+        "axes": [{"path": "shafts.bearing_spacing_mm", "values": [320, 640]},
+                 {"path": "operating.speed_rad_s", "values": [300, 550]}],
+        "design": {"type": "grid"}})
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+#[test]
+fn a_short_output_window_is_announced_counted_and_stored() {
+    // 8 mesh periods keep an output window of 4 < z₁ = 26: the gauged tooth cannot mesh.
+    let d = scratch("null-dc");
+    let spec = write(&d, "tiny.json", &tiny_spec());
+    let (code, out, _) = gearsweep(&["sweep", &spec, "--mesh-periods", "8", "--dry-run", "--backend", "cpu"]);
+    assert_eq!(code, 0);
+    assert!(
+        out.contains("null dynamic coefficients")
+            && out.contains("shorter than one pinion revolution (26 mesh periods)"),
+        "dry run must say it in advance: {out}"
+    );
+    let map = d.join("map");
+    let (code, _, err) = gearsweep(&[
+        "sweep",
+        &spec,
+        "--mesh-periods",
+        "8",
+        "--out",
+        s(&map),
+        "--backend",
+        "cpu",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let last = err.lines().last().unwrap();
+    assert!(
+        last.contains("4 cases ok, 0 failed; 4 with null dynamic coefficients: output window (4 mesh periods) shorter than one pinion revolution"),
+        "final line: {last}"
+    );
+    let m: Value = serde_json::from_str(&std::fs::read_to_string(map.join("manifest.json")).unwrap()).unwrap();
+    assert_eq!(m["summary"]["null_dynamic_coefficients"], 4, "{m}");
+    assert_eq!(m["summary"]["ok"], 4);
+    let line: Value = serde_json::from_str(
+        std::fs::read_to_string(map.join("results.jsonl"))
+            .unwrap()
+            .lines()
+            .next()
+            .unwrap(),
+    )
+    .unwrap();
+    assert!(line["outputs"]["dynamic_coefficient_max"].is_null());
+    let w = line["warnings"].as_array().unwrap();
+    assert!(
+        w.iter()
+            .any(|w| w.as_str().unwrap().contains("null dynamic coefficients")),
+        "{w:?}"
+    );
+}
+
+#[test]
+fn speed_sweep_warns_about_null_coefficients() {
+    let d = scratch("speed-sweep");
+    let (code, _, err) = gearsweep(&[
+        "speed-sweep",
+        "--from",
+        "300",
+        "--to",
+        "310",
+        "--step",
+        "10",
+        "--mesh-periods",
+        "8",
+        "--out",
+        s(&d),
+        "--no-plots",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        err.contains("warning: simulation.output_periods = 4: null dynamic coefficients"),
+        "{err}"
+    );
+    assert!(
+        err.contains("2 cases ok, 0 failed; 2 with null dynamic coefficients"),
+        "{err}"
+    );
+    let first = std::fs::read_to_string(d.join("results.jsonl")).unwrap();
+    let r: Value = serde_json::from_str(first.lines().next().unwrap()).unwrap();
+    assert!(
+        r["warnings"][0]
+            .as_str()
+            .unwrap()
+            .starts_with("simulation.output_periods"),
+        "{r}"
+    );
+}
+
+#[test]
+fn shard_resume_merge_as_the_docs_write_it() {
+    // docs/sweeps.md: shards into map-0 … map-n, resumed with the same --shard, merged into map.
+    let d = scratch("shards");
+    let spec = write(&d, "tiny.json", &tiny_spec());
+    let dir = |i: usize| d.join(format!("map-{i}"));
+    for i in 0..2 {
+        let sh = format!("{i}/2");
+        let (code, _, err) = gearsweep(&[
+            "sweep",
+            &spec,
+            "--out",
+            s(&dir(i)),
+            "--shard",
+            &sh,
+            "--mesh-periods",
+            "8",
+            "--quiet",
+        ]);
+        assert_eq!(code, 0, "{err}");
+    }
+    // A resume without --shard says which one to add.
+    let (code, _, err) = gearsweep(&["sweep", &spec, "--out", s(&dir(0)), "--resume", "--mesh-periods", "8"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("resume it with `--shard 0/2`"), "{err}");
+    // A resume without --mesh-periods names the differing key and the flag to add.
+    let (code, _, err) = gearsweep(&["sweep", &spec, "--out", s(&dir(0)), "--resume", "--shard", "0/2"]);
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("set.simulation.mesh_periods: 8.0 → none")
+            && err.contains("run with `--mesh-periods 8`: add it to resume"),
+        "{err}"
+    );
+    // With both it resumes (nothing left to do).
+    let (code, _, err) = gearsweep(&[
+        "sweep",
+        &spec,
+        "--out",
+        s(&dir(0)),
+        "--resume",
+        "--shard",
+        "0/2",
+        "--mesh-periods",
+        "8",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(err.contains("0 run now, 2 already done"), "{err}");
+    // A torn line: merge's hint is a command that works when pasted.
+    let results = dir(1).join("results.jsonl");
+    let mut text = std::fs::read_to_string(&results).unwrap();
+    text.push_str("{\"case_id\": \"c00");
+    std::fs::write(&results, text).unwrap();
+    let map = d.join("map");
+    let (code, _, err) = gearsweep(&["merge", s(&dir(0)), s(&dir(1)), "--out", s(&map)]);
+    assert_eq!(code, 2);
+    let hint = err.split('`').nth(1).unwrap_or_else(|| panic!("no command in {err}"));
+    assert!(hint.contains("--shard 1/2"), "{hint}");
+    let args: Vec<&str> = hint.split_whitespace().skip(1).collect();
+    let (code, _, err) = gearsweep(&args);
+    assert_eq!(code, 0, "pasted `{hint}`: {err}");
+    assert!(err.contains("dropped a torn last line"), "{err}");
+    let (code, _, err) = gearsweep(&["merge", s(&dir(0)), s(&dir(1)), "--out", s(&map)]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        err.contains("4 cases ok, 0 failed; 4 with null dynamic coefficients"),
+        "{err}"
+    );
+}
+
+#[test]
+fn wrong_units_are_errors_naming_key_value_and_range() {
+    // Bearing spacing in metres (0.64 for 640 mm): below a bearing length (65 mm).
+    let d = scratch("units");
+    let mut cfg = serde_json::to_value(builtin(BuiltinRig::PaperSpur)).unwrap();
+    cfg["shafts"]["bearing_spacing_mm"] = json!(0.64);
+    let p = write(&d, "spacing.json", &cfg);
+    let (code, _, err) = gearsweep(&["run", &p, "--mesh-periods", "4"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("`shafts.bearing_spacing_mm` = 0.64") && err.contains("physical range [1, ∞]"),
+        "{err}"
+    );
+    // Clearance in mm (0.075 for 75 µm): c/R = 0.002 ‰.
+    let mut cfg = serde_json::to_value(builtin(BuiltinRig::PaperSpur)).unwrap();
+    cfg["bearings"]["pinion"]["radial_clearance_um"] = json!(0.075);
+    let p = write(&d, "clearance.json", &cfg);
+    let (code, _, err) = gearsweep(&["geometry", &p]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("`bearings.pinion.radial_clearance_um` = 0.075") && err.contains("clearance ratio c/R of 0.002 ‰"),
+        "{err}"
+    );
+}
+
+#[test]
+fn adapter_flag_on_sweep() {
+    // The README offers `--adapter NAME`; sweep takes it (here with the CPU backend,
+    // where it only sets GEARSWEEP_ADAPTER for a GPU backend).
+    let d = scratch("adapter");
+    let spec = write(&d, "tiny.json", &tiny_spec());
+    let (code, out, err) = gearsweep(&[
+        "sweep",
+        &spec,
+        "--dry-run",
+        "--backend",
+        "cpu",
+        "--adapter",
+        "llvmpipe",
+        "--mesh-periods",
+        "2",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("cases: 4 of 4"), "{out}");
+}
+
+#[test]
+fn docs_example_spec_has_its_own_name() {
+    // docs/sweeps.md's example spec must not share the name (and so the default
+    // --out) of a shipped spec.
+    let doc = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/sweeps.md")).unwrap();
+    let start = doc.find("```json").unwrap() + 7;
+    let end = start + doc[start..].find("```").unwrap();
+    let v: Value = serde_json::from_str(&doc[start..end]).unwrap();
+    let name = v["name"].as_str().unwrap();
+    for f in std::fs::read_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/configs/sweeps")).unwrap() {
+        let t: Value = serde_json::from_str(&std::fs::read_to_string(f.unwrap().path()).unwrap()).unwrap();
+        assert_ne!(t["name"].as_str().unwrap(), name);
+    }
+}
+
+#[test]
+fn spec_errors_are_said_once_and_all_at_once() {
+    let d = scratch("spec-errors");
+    // A base path that does not exist: the I/O error once.
+    let p = write(
+        &d,
+        "p.json",
+        &json!({"name": "x", "base": {"path": "nope.json"}, "design": {"type": "grid"}}),
+    );
+    let (code, _, err) = gearsweep(&["sweep", &p]);
+    assert_eq!(code, 2);
+    assert_eq!(err.matches("nope.json").count(), 1, "{err}");
+    // An empty spec: both required keys in one message.
+    let p = write(&d, "empty.json", &json!({}));
+    let (code, _, err) = gearsweep(&["sweep", &p]);
+    assert_eq!(code, 2);
+    assert!(err.contains("missing required keys `name` and `base`"), "{err}");
+    // Nothing swept: `axes: []` without a design is an error.
+    let p = write(
+        &d,
+        "axes.json",
+        &json!({"name": "x", "base": {"builtin": "paper_spur"}, "axes": []}),
+    );
+    let (code, _, err) = gearsweep(&["sweep", &p, "--dry-run"]);
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("sweep spec key `axes` = []: the spec sweeps nothing"),
+        "{err}"
+    );
+    let p = write(
+        &d,
+        "none.json",
+        &json!({"name": "x", "base": {"builtin": "paper_spur"}}),
+    );
+    let (code, _, err) = gearsweep(&["sweep", &p, "--dry-run"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("the spec sweeps nothing"), "{err}");
+}
+
+#[test]
+fn a_sweep_spec_passed_to_run_says_so() {
+    let spec = concat!(env!("CARGO_MANIFEST_DIR"), "/configs/sweeps/paper-fig4.json");
+    let (code, _, err) = gearsweep(&["run", spec]);
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("looks like a sweep spec") && err.contains("gearsweep sweep"),
+        "{err}"
+    );
+}
+
+#[test]
+fn plausibility_rules_each_warn_and_err() {
+    // Each rule: the paper rig is inside every typical range; a value just outside the
+    // typical range warns, one outside the physical range is an error naming the key.
+    let base = builtin(BuiltinRig::PaperSpur);
+    assert!(base.validate().is_ok());
+    assert_eq!(base.plausibility_warnings(), Vec::<String>::new());
+    type Edit = fn(&mut gearsweep::config::RigConfig, f64);
+    let cases: [(&str, Edit, f64, f64); 5] = [
+        // c/R = c / 35 mm: 0.2 ‰ warns (< 0.3 ‰), 0.05 ‰ is an error (< 0.1 ‰).
+        (
+            "bearings.pinion.radial_clearance_um",
+            |c, v| c.bearings.pinion.radial_clearance_um = v,
+            7.0,
+            1.75,
+        ),
+        // L/D = L / 70 mm: 0.15 warns, 0.03 is an error.
+        (
+            "bearings.pinion.length_mm",
+            |c, v| c.bearings.pinion.length_mm = v,
+            10.5,
+            2.1,
+        ),
+        // Spacing over the 65 mm gear bearing: 1.5 warns, 0.5 is an error.
+        (
+            "shafts.bearing_spacing_mm",
+            |c, v| c.shafts.bearing_spacing_mm = v,
+            97.5,
+            32.5,
+        ),
+        // Pitch-line velocity Ω·r_w1, r_w1 = 0.052 m (paper spur): 70 m/s warns, 210 m/s errs.
+        (
+            "operating.speed_rad_s",
+            |c, v| c.operating.speed_rad_s = v,
+            1400.0,
+            4200.0,
+        ),
+        (
+            "lubricant.supply_temperature_c",
+            |c, v| c.lubricant.supply_temperature_c = v,
+            10.0,
+            -30.0,
+        ),
+    ];
+    for (key, edit, warn, bad) in cases {
+        let mut c = base.clone();
+        edit(&mut c, warn);
+        let w = c.plausibility_warnings();
+        assert!(c.validate().is_ok(), "{key} = {warn}: {:?}", c.validate());
+        assert!(
+            w.iter().any(|w| w.starts_with(&format!("{key} = "))),
+            "{key} = {warn}: {w:?}"
+        );
+        let mut c = base.clone();
+        edit(&mut c, bad);
+        let e = c.validate().unwrap_err();
+        assert_eq!(e.key(), key, "{e}");
+    }
+    // The pitch-line velocity of the paper spur pair at 700 rad/s: r_w1 = a_w z₁/(z₁+z₂).
+    let mut c = base.clone();
+    c.operating.speed_rad_s = 700.0;
+    let rw1 = c.gears.centre_distance_mm * 1e-3 * 26.0 / (26.0 + 157.0);
+    assert!((plausibility::pitch_line_velocity_m_s(&c) - 700.0 * rw1).abs() < 1e-9);
+}
+
+#[test]
+fn run_prints_plausibility_warnings() {
+    let (code, _, err) = gearsweep(&[
+        "run",
+        "--speed-rad-s",
+        "1300",
+        "--mesh-periods",
+        "4",
+        "--backend",
+        "cpu",
+    ]);
+    assert!(code == 0 || code == 1, "{err}");
+    assert!(
+        err.contains("warning: operating.speed_rad_s = 1300: gives a pitch-line velocity of"),
+        "{err}"
+    );
+}
