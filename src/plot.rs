@@ -2,6 +2,7 @@
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 use std::path::Path;
 
 /// DejaVu Sans (Bitstream Vera licence, `assets/fonts/DejaVuSans-LICENSE.txt`).
@@ -19,16 +20,19 @@ pub fn register_font() -> Result<(), String> {
 }
 
 /// One curve of a line plot.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Default)]
 pub struct Series {
     /// Legend text.
     pub label: String,
     /// Points (x, y); NaN points are skipped.
     pub points: Vec<(f64, f64)>,
+    /// A value per point that colours its marker (viridis, with a colour bar); empty:
+    /// the series colour.
+    pub colour_by: Vec<f64>,
 }
 
 /// A panel: title, axis labels and curves.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Default)]
 pub struct Panel {
     /// Caption of the panel.
     pub title: String,
@@ -40,6 +44,29 @@ pub struct Panel {
     pub series: Vec<Series>,
     /// Draw a circle of this radius around the origin and keep the axes square (loci plots).
     pub circle: Option<f64>,
+    /// What the series' `colour_by` values are (colour bar title, with unit).
+    pub colour_label: String,
+    /// Why there may be nothing to draw: written in the plot area when no point is finite.
+    pub no_data: String,
+}
+
+/// Viridis-like colour for t in [0, 1] (NaN: the low end).
+pub fn viridis(t: f64) -> RGBColor {
+    const STOPS: [(f64, f64, f64); 6] = [
+        (68.0, 1.0, 84.0),
+        (65.0, 68.0, 135.0),
+        (42.0, 120.0, 142.0),
+        (34.0, 168.0, 132.0),
+        (122.0, 209.0, 81.0),
+        (253.0, 231.0, 37.0),
+    ];
+    let t = if t.is_finite() { t.clamp(0.0, 1.0) } else { 0.0 };
+    let s = t * (STOPS.len() - 1) as f64;
+    let i = (s.floor() as usize).min(STOPS.len() - 2);
+    let f = s - i as f64;
+    let (a, b) = (STOPS[i], STOPS[i + 1]);
+    let m = |p: f64, q: f64| (p + (q - p) * f).round() as u8;
+    RGBColor(m(a.0, b.0), m(a.1, b.1), m(a.2, b.2))
 }
 
 const COLORS: [RGBColor; 6] = [
@@ -119,24 +146,95 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> R
             .draw_series(LineSeries::new(circle, BLACK.stroke_width(2)))
             .map_err(e)?;
     }
+    let finite = |&(x, y): &(f64, f64)| x.is_finite() && y.is_finite();
+    let any = p.series.iter().any(|s| s.points.iter().any(finite));
+    // The range of the colour-by values of all series (for markers and the colour bar).
+    let cvals: Vec<f64> = p
+        .series
+        .iter()
+        .flat_map(|s| s.colour_by.iter().copied())
+        .filter(|v| v.is_finite())
+        .collect();
+    let crange = (
+        cvals.iter().copied().fold(f64::MAX, f64::min),
+        cvals.iter().copied().fold(f64::MIN, f64::max),
+    );
+    let ct = |v: f64| {
+        if crange.1 > crange.0 {
+            (v - crange.0) / (crange.1 - crange.0)
+        } else {
+            0.5
+        }
+    };
     for (i, s) in p.series.iter().enumerate() {
         let color = COLORS[i % COLORS.len()];
-        let pts: Vec<(f64, f64)> = s
-            .points
-            .iter()
-            .cloned()
-            .filter(|(x, y)| x.is_finite() && y.is_finite())
-            .collect();
+        let pts: Vec<(f64, f64)> = s.points.iter().cloned().filter(finite).collect();
         chart
             .draw_series(LineSeries::new(pts.clone(), color.stroke_width(2)))
             .map_err(e)?
             .label(s.label.as_str())
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2)));
-        if p.circle.is_some() {
-            chart
-                .draw_series(pts.iter().map(|&q| Circle::new(q, 3, color.filled())))
+            .legend(move |(x, y)| Circle::new((x + 9, y), 3, color.filled()));
+        // Markers on every point, so that a single value still shows.
+        let marks: Vec<((f64, f64), RGBColor)> = s
+            .points
+            .iter()
+            .enumerate()
+            .filter(|(_, q)| finite(q))
+            .map(|(k, &q)| {
+                let c = s.colour_by.get(k).map_or(color, |&v| viridis(ct(v)));
+                (q, c)
+            })
+            .collect();
+        let r = if s.colour_by.is_empty() { 3 } else { 5 };
+        chart
+            .draw_series(marks.iter().map(|&(q, c)| Circle::new(q, r, c.filled())))
+            .map_err(e)?;
+    }
+    if !any {
+        let (w, h) = area.dim_in_pixel();
+        let msg = if p.no_data.is_empty() {
+            "no data: every value is null or NaN".to_string()
+        } else {
+            format!("no data: {}", p.no_data)
+        };
+        let lines = wrap(&msg, (w as usize / 10).max(30));
+        for (k, line) in lines.iter().enumerate() {
+            let y = h as i32 / 2 + 22 * k as i32 - 11 * lines.len() as i32;
+            area.draw(&Text::new(
+                line.clone(),
+                (w as i32 / 2, y),
+                ("sans-serif", 16)
+                    .into_font()
+                    .color(&RGBColor(180, 0, 0))
+                    .pos(Pos::new(HPos::Center, VPos::Center)),
+            ))
+            .map_err(e)?;
+        }
+    }
+    if !cvals.is_empty() {
+        // Colour bar along the top right of the plot area, labelled with its range.
+        let (w, _) = area.dim_in_pixel();
+        let (x0, y0, bw, bh) = (w as i32 - 220, 62, 160, 12);
+        for k in 0..bw {
+            let c = viridis(k as f64 / (bw - 1) as f64);
+            area.draw(&Rectangle::new([(x0 + k, y0), (x0 + k + 1, y0 + bh)], c.filled()))
                 .map_err(e)?;
         }
+        let font = || ("sans-serif", 12).into_font().color(&BLACK);
+        area.draw(&Text::new(tick_short(crange.0), (x0, y0 + bh + 2), font()))
+            .map_err(e)?;
+        area.draw(&Text::new(
+            tick_short(crange.1),
+            (x0 + bw, y0 + bh + 2),
+            font().pos(Pos::new(HPos::Right, VPos::Top)),
+        ))
+        .map_err(e)?;
+        area.draw(&Text::new(
+            p.colour_label.clone(),
+            (x0 + bw / 2, y0 - 2),
+            font().pos(Pos::new(HPos::Center, VPos::Bottom)),
+        ))
+        .map_err(e)?;
     }
     if p.series.len() > 1 || p.series.first().is_some_and(|s| !s.label.is_empty()) {
         chart
@@ -151,8 +249,68 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> R
     Ok(())
 }
 
-fn draw_all<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, panels: &[Panel], cols: usize) -> Result<(), String> {
+/// `text` broken at spaces into lines of at most `width` characters.
+fn wrap(text: &str, width: usize) -> Vec<String> {
+    let mut lines: Vec<String> = Vec::new();
+    for word in text.split_whitespace() {
+        match lines.last_mut() {
+            Some(l) if l.chars().count() + 1 + word.chars().count() <= width => {
+                l.push(' ');
+                l.push_str(word);
+            }
+            _ => lines.push(word.to_string()),
+        }
+    }
+    lines
+}
+
+/// A value in at most 4 significant digits.
+fn tick_short(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return format!("{v}");
+    }
+    let digits = (3 - v.abs().log10().floor() as i32).clamp(0, 6) as usize;
+    tick(format!("{v:.digits$}").parse().unwrap_or(v))
+}
+
+/// Height (px) of one caption line under a figure.
+const CAPTION_LINE_PX: u32 = 20;
+
+/// Pixels the caption lines take under a figure.
+pub fn caption_height(caption: &[String]) -> u32 {
+    if caption.is_empty() {
+        0
+    } else {
+        CAPTION_LINE_PX * caption.len() as u32 + 8
+    }
+}
+
+/// Writes the caption lines along the bottom of `root`; returns the area above them.
+pub fn split_caption<DB: DrawingBackend>(
+    root: DrawingArea<DB, Shift>,
+    caption: &[String],
+) -> Result<DrawingArea<DB, Shift>, String> {
+    let (_, h) = root.dim_in_pixel();
+    let (top, cap) = root.split_vertically(h - caption_height(caption));
+    for (k, line) in caption.iter().enumerate() {
+        cap.draw(&Text::new(
+            line.clone(),
+            (14, (CAPTION_LINE_PX as usize * k) as i32 + 2),
+            ("sans-serif", 14).into_font().color(&RGBColor(60, 60, 60)),
+        ))
+        .map_err(|x| x.to_string())?;
+    }
+    Ok(top)
+}
+
+fn draw_all<DB: DrawingBackend>(
+    root: DrawingArea<DB, Shift>,
+    panels: &[Panel],
+    cols: usize,
+    caption: &[String],
+) -> Result<(), String> {
     root.fill(&WHITE).map_err(|x| x.to_string())?;
+    let root = split_caption(root, caption)?;
     let rows = panels.len().div_ceil(cols);
     let areas = root.split_evenly((rows, cols));
     for (a, p) in areas.iter().zip(panels) {
@@ -161,14 +319,27 @@ fn draw_all<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, panels: &[Panel], 
     root.present().map_err(|x| x.to_string())
 }
 
-/// Writes `panels` on a grid of `cols` columns to `<stem>.png` and `<stem>.svg`.
-pub fn write_figure(stem: &Path, panels: &[Panel], cols: usize, size: (u32, u32)) -> Result<(), String> {
+/// Writes `panels` on a grid of `cols` columns to `<stem>.png` and `<stem>.svg`, with
+/// the `caption` lines under them (the figure grows by their height).
+pub fn write_figure(
+    stem: &Path,
+    panels: &[Panel],
+    cols: usize,
+    size: (u32, u32),
+    caption: &[String],
+) -> Result<(), String> {
     register_font()?;
     let png = stem.with_extension("png");
     let svg = stem.with_extension("svg");
-    draw_all(BitMapBackend::new(&png, size).into_drawing_area(), panels, cols)
-        .map_err(|m| format!("{}: {m}", png.display()))?;
-    draw_all(SVGBackend::new(&svg, size).into_drawing_area(), panels, cols)
+    let size = (size.0, size.1 + caption_height(caption));
+    draw_all(
+        BitMapBackend::new(&png, size).into_drawing_area(),
+        panels,
+        cols,
+        caption,
+    )
+    .map_err(|m| format!("{}: {m}", png.display()))?;
+    draw_all(SVGBackend::new(&svg, size).into_drawing_area(), panels, cols, caption)
         .map_err(|m| format!("{}: {m}", svg.display()))?;
     Ok(())
 }
@@ -181,5 +352,13 @@ mod tests {
         assert_eq!(super::tick(1.5), "1.5");
         assert_eq!(super::tick(0.1 + 0.2), "0.3");
         assert_eq!(super::tick(-0.25), "-0.25");
+    }
+
+    #[test]
+    fn wrapped_lines_keep_every_word_within_the_width() {
+        let text = "no data: output window (4 mesh periods) shorter than one pinion revolution";
+        let lines = super::wrap(text, 30);
+        assert!(lines.iter().all(|l| l.chars().count() <= 30), "{lines:?}");
+        assert_eq!(lines.join(" "), text);
     }
 }

@@ -6,28 +6,69 @@ use gearsweep::dynamics::CaseResult;
 use gearsweep::plot::{write_figure, Panel, Series};
 use std::path::Path;
 
+/// Bearing names with their shaft: B1, B2 on the pinion shaft, B3, B4 on the gear shaft.
+fn bearing_label(b: usize) -> String {
+    format!("B{} ({} shaft)", b + 1, if b < 2 { "pinion" } else { "gear" })
+}
+
+/// What a figure is drawn from: the rig, the run settings and the backend.
+#[derive(Debug, Clone, Default)]
+pub struct FigureContext {
+    /// Mesh periods simulated and in the output window (of the first case).
+    pub mesh_periods: (usize, usize),
+    /// Backend name.
+    pub backend: String,
+}
+
 /// Writes dynamic_coefficient, journal_loci and bearing_temperatures (.png, .svg) into `dir`.
-pub fn speed_sweep_figures(dir: &Path, name: &str, results: &[CaseResult], spacing_mm: f64) -> Result<()> {
+pub fn speed_sweep_figures(
+    dir: &Path,
+    name: &str,
+    results: &[CaseResult],
+    spacing_mm: f64,
+    ctx: &FigureContext,
+) -> Result<()> {
     let ok: Vec<&CaseResult> = results.iter().filter(|r| r.status == "ok").collect();
     let gauges = ok.first().map(|r| r.gauges.clone()).unwrap_or_default();
+    let torque = ok.first().map_or(f64::NAN, |r| r.torque_n_m);
+    let failed = results.len() - ok.len();
+    let run_line = format!(
+        "{name}: C_r = {torque} N·m, E_p = {spacing_mm} mm, {} mesh periods (output window {}), backend {}; {} speeds, {failed} failed",
+        ctx.mesh_periods.0,
+        ctx.mesh_periods.1,
+        ctx.backend,
+        results.len()
+    );
+    let null_note = ok
+        .iter()
+        .flat_map(|r| r.warnings.iter())
+        .find_map(|w| w.split_once("null dynamic coefficients: ").map(|(_, r)| r.to_string()))
+        .unwrap_or_else(|| "no successful case".into());
     let dc = Panel {
         title: format!(
             "{name}: dynamic coefficient, E_p = {spacing_mm} mm, C_r = {} N·m",
             ok.first().map_or(0.0, |r| r.torque_n_m)
         ),
         x_label: "pinion speed (rad/s)".into(),
-        y_label: "max R over the window".into(),
+        y_label: "dynamic coefficient: max R over the window".into(),
         series: gauges
             .iter()
             .enumerate()
             .map(|(g, n)| Series {
                 label: n.clone(),
                 points: ok.iter().map(|r| (r.speed_rad_s, r.dynamic_coefficient[g])).collect(),
+                ..Default::default()
             })
             .collect(),
-        circle: None,
+        no_data: null_note.clone(),
+        ..Default::default()
     };
-    write_figure(&dir.join("dynamic_coefficient"), &[dc], 1, (1000, 650)).map_err(|e| anyhow!(e))?;
+    let dc_caption = vec![
+        "R = σ_N / σ_REF at each root gauge (paper eqs. 3–4): σ_N the dynamic root stress; σ_REF the static root stress of the".to_string(),
+        "total static load C_r/(R_b cos β_b) spread over the face width at the pitch circle (src/gear/root_stress.rs).".to_string(),
+        run_line.clone(),
+    ];
+    write_figure(&dir.join("dynamic_coefficient"), &[dc], 1, (1000, 650), &dc_caption).map_err(|e| anyhow!(e))?;
 
     let mut loci = Vec::new();
     for b in 0..4 {
@@ -37,8 +78,8 @@ pub fn speed_sweep_figures(dir: &Path, name: &str, results: &[CaseResult], spaci
         });
         loci.push(Panel {
             title: format!(
-                "B{} journal centre, {}–{} rad/s",
-                b + 1,
+                "{} journal centre, {}–{} rad/s",
+                bearing_label(b),
                 ok.first().map_or(0.0, |r| r.speed_rad_s),
                 ok.last().map_or(0.0, |r| r.speed_rad_s)
             ),
@@ -55,17 +96,27 @@ pub fn speed_sweep_figures(dir: &Path, name: &str, results: &[CaseResult], spaci
                         )
                     })
                     .collect(),
+                colour_by: ok.iter().map(|r| r.speed_rad_s).collect(),
             }],
             circle: c,
+            colour_label: "pinion speed (rad/s)".into(),
+            no_data: "no successful case".into(),
         });
     }
-    write_figure(&dir.join("journal_loci"), &loci, 2, (1000, 1000)).map_err(|e| anyhow!(e))?;
+    let loci_caption = vec![
+        "Static equilibrium of each journal centre in its bearing, one marker per speed coloured by the pinion speed;"
+            .to_string(),
+        "the circle is the clearance (radius c). x, y in the bearing's frame (µm).".to_string(),
+        run_line.clone(),
+    ];
+    write_figure(&dir.join("journal_loci"), &loci, 2, (1000, 1000), &loci_caption).map_err(|e| anyhow!(e))?;
 
     let per_bearing = |f: &dyn Fn(&CaseResult, usize) -> f64| -> Vec<Series> {
         (0..4)
             .map(|b| Series {
-                label: format!("B{}", b + 1),
+                label: bearing_label(b),
                 points: ok.iter().map(|r| (r.speed_rad_s, f(r, b))).collect(),
+                ..Default::default()
             })
             .collect()
     };
@@ -74,15 +125,28 @@ pub fn speed_sweep_figures(dir: &Path, name: &str, results: &[CaseResult], spaci
         x_label: "pinion speed (rad/s)".into(),
         y_label: "T (°C)".into(),
         series: per_bearing(&|r, b| r.bearings[b].temperature_c),
-        circle: None,
+        no_data: "no successful case".into(),
+        ..Default::default()
     };
     let visc = Panel {
         title: "effective viscosities".into(),
         x_label: "pinion speed (rad/s)".into(),
         y_label: "μ (mPa·s)".into(),
         series: per_bearing(&|r, b| r.bearings[b].viscosity_pa_s * 1e3),
-        circle: None,
+        no_data: "no successful case".into(),
+        ..Default::default()
     };
-    write_figure(&dir.join("bearing_temperatures"), &[temps, visc], 2, (1200, 550)).map_err(|e| anyhow!(e))?;
+    let t_caption = vec![
+        "Effective film temperature and viscosity of each bearing from the global thermal balance at static equilibrium.".to_string(),
+        run_line,
+    ];
+    write_figure(
+        &dir.join("bearing_temperatures"),
+        &[temps, visc],
+        2,
+        (1200, 550),
+        &t_caption,
+    )
+    .map_err(|e| anyhow!(e))?;
     Ok(())
 }

@@ -163,7 +163,11 @@ pub fn run(a: Args) -> Result<ExitCode> {
         serde_json::to_string_pretty(&serde_json::json!({ "backend": backend.name() }))?,
     )?;
     if !a.no_plots {
-        super::figures::speed_sweep_figures(&a.out, &cfg.name, &results, spacing)?;
+        let ctx = super::figures::FigureContext {
+            mesh_periods: (cfg.simulation.mesh_periods, cfg.simulation.output_periods),
+            backend: backend.name(),
+        };
+        super::figures::speed_sweep_figures(&a.out, &cfg.name, &results, spacing, &ctx)?;
     }
     let failed = results.iter().filter(|r| r.status != "ok").count();
     let mut summary = gearsweep::sweep::summary::Summary::default();

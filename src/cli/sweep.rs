@@ -418,7 +418,12 @@ fn paper_figures(dir: &Path) -> Result<()> {
         results.sort_by(|a, b| a.speed_rad_s.total_cmp(&b.speed_rad_s));
         let fig = dir.join(format!("figures-E{spacing}"));
         std::fs::create_dir_all(&fig).with_context(|| format!("cannot create {}", fig.display()))?;
-        super::figures::speed_sweep_figures(&fig, &m.spec.name, &results, spacing)
+        let base = m.sweep(dir)?.base_config();
+        let ctx = super::figures::FigureContext {
+            mesh_periods: (base.simulation.mesh_periods, base.simulation.output_periods),
+            backend: m.backend.clone(),
+        };
+        super::figures::speed_sweep_figures(&fig, &m.spec.name, &results, spacing, &ctx)
             .map_err(|e| anyhow!("{}: {e}", fig.display()))?;
     }
     Ok(())

@@ -169,21 +169,7 @@ impl Binning {
 
 /// Viridis-like colour for t in [0, 1].
 fn colour(t: f64) -> RGBColor {
-    const STOPS: [(f64, f64, f64); 6] = [
-        (68.0, 1.0, 84.0),
-        (65.0, 68.0, 135.0),
-        (42.0, 120.0, 142.0),
-        (34.0, 168.0, 132.0),
-        (122.0, 209.0, 81.0),
-        (253.0, 231.0, 37.0),
-    ];
-    let t = if t.is_finite() { t.clamp(0.0, 1.0) } else { 0.0 };
-    let s = t * (STOPS.len() - 1) as f64;
-    let i = (s.floor() as usize).min(STOPS.len() - 2);
-    let f = s - i as f64;
-    let (a, b) = (STOPS[i], STOPS[i + 1]);
-    let m = |p: f64, q: f64| (p + (q - p) * f).round() as u8;
-    RGBColor(m(a.0, b.0), m(a.1, b.1), m(a.2, b.2))
+    crate::plot::viridis(t)
 }
 
 /// Draws the map (or line plot) of `req` from the results in `dir` to `out_stem`.png/.svg.
@@ -256,6 +242,7 @@ pub fn plot(dir: &Path, req: &MapRequest, out_stem: &Path) -> Result<MapSummary,
     if let Some(parent) = out_stem.parent().filter(|p| !p.as_os_str().is_empty()) {
         std::fs::create_dir_all(parent).map_err(|e| SweepError::io(parent, e))?;
     }
+    let caption = map_caption(&m, &lines, pts.len());
     let bx = Binning::new(&pts.iter().map(|p| p.0).collect::<Vec<_>>());
     let title = format!(
         "{}: {} ({} over the other axes)",
@@ -276,6 +263,7 @@ pub fn plot(dir: &Path, req: &MapRequest, out_stem: &Path) -> Result<MapSummary,
             .map(|r| Series {
                 label: r.name().into(),
                 points: bx.centres.iter().zip(&cells).map(|(&x, c)| (x, r.apply(c))).collect(),
+                ..Default::default()
             })
             .collect::<Vec<_>>();
         let vals: Vec<f64> = cells
@@ -292,9 +280,9 @@ pub fn plot(dir: &Path, req: &MapRequest, out_stem: &Path) -> Result<MapSummary,
             x_label: paths[ix].clone(),
             y_label: req.output.clone(),
             series,
-            circle: None,
+            ..Default::default()
         };
-        write_figure(out_stem, &[panel], 1, (1000, 650)).map_err(|e| SweepError::dir(out_stem, e))?;
+        write_figure(out_stem, &[panel], 1, (1000, 650), &caption).map_err(|e| SweepError::dir(out_stem, e))?;
         return Ok(MapSummary {
             files: vec![png, svg],
             cases_used: pts.len(),
@@ -322,6 +310,7 @@ pub fn plot(dir: &Path, req: &MapRequest, out_stem: &Path) -> Result<MapSummary,
         grid,
         lo,
         hi,
+        caption,
     };
     register_font().map_err(|e| SweepError::dir(out_stem, e))?;
     let size = (1100, 800);
@@ -348,6 +337,32 @@ struct Heat {
     grid: Vec<f64>,
     lo: f64,
     hi: f64,
+    caption: Vec<String>,
+}
+
+/// The caption of a map: which cases it holds (a shard's share, failed and null ones),
+/// the spec, the backend.
+fn map_caption(m: &super::Manifest, lines: &[Value], used: usize) -> Vec<String> {
+    let failed = lines.iter().filter(|l| l["status"] != "ok").count();
+    let shard = m.shard.map_or(String::new(), |s| {
+        format!(
+            " — shard {}/{}: this directory holds 1/{} of the spec's cases",
+            s.index, s.count, s.count
+        )
+    });
+    vec![
+        format!(
+            "{} of {} cases drawn ({} in this directory, {failed} failed, {} without a finite value){shard}",
+            used,
+            m.cases,
+            lines.len(),
+            (lines.len() - failed).saturating_sub(used)
+        ),
+        format!(
+            "spec `{}` (hash {}), backend {}; grey cells: no data (no case, failed, or null)",
+            m.spec.name, m.spec_hash, m.backend
+        ),
+    ]
 }
 
 impl Heat {
@@ -362,6 +377,7 @@ impl Heat {
     fn draw<DB: DrawingBackend>(&self, root: DrawingArea<DB, Shift>) -> Result<(), String> {
         let e = |x: DrawingAreaErrorKind<DB::ErrorType>| x.to_string();
         root.fill(&WHITE).map_err(e)?;
+        let root = crate::plot::split_caption(root, &self.caption)?;
         let (w, _) = root.dim_in_pixel();
         let (main, bar) = root.split_horizontally(w.saturating_sub(170));
         // Cells on index coordinates (one unit each), ticks labelled with the axis values.
@@ -448,6 +464,18 @@ impl Heat {
             Rectangle::new([(0.0, a), (1.0, b)], colour(s as f64 / (steps - 1) as f64).filled())
         }))
         .map_err(e)?;
+        // The no-data swatch under the colour bar, when some cell has no value.
+        if self.grid.iter().any(|v| !v.is_finite()) {
+            let (_, bh) = bar.dim_in_pixel();
+            let y = bh as i32 - 40;
+            bar.draw(&Rectangle::new(
+                [(84, y), (104, y + 14)],
+                RGBColor(200, 200, 200).filled(),
+            ))
+            .map_err(e)?;
+            bar.draw(&Text::new("no data", (110, y), ("sans-serif", 13).into_font()))
+                .map_err(e)?;
+        }
         root.present().map_err(e)
     }
 }
