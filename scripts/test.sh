@@ -19,5 +19,20 @@ if ! have_lavapipe; then
   fi
 fi
 
+# --- issue 17: headless Chromium for the report page's browser test (tests/report.rs)
+have_chromium() {
+  command -v chromium >/dev/null 2>&1 || command -v chromium-browser >/dev/null 2>&1
+}
+if ! have_chromium; then
+  if command -v apt-get >/dev/null 2>&1 && [ "$(id -u)" = 0 ]; then
+    echo "== installing chromium (headless browser for tests/report.rs)"
+    apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium >/dev/null
+  else
+    echo "== warning: chromium missing and cannot apt-get install it; tests/report.rs needs GEARSWEEP_ALLOW_NO_BROWSER=1" >&2
+  fi
+fi
+# --- end issue 17
+
 echo "== cargo test --release"
 cargo test --release "$@"

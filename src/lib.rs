@@ -18,6 +18,7 @@ pub mod gpu;
 pub mod interop;
 pub mod kernels;
 pub mod plot;
+pub mod report;
 pub mod samples;
 pub mod shaft;
 pub mod sweep;

@@ -12,6 +12,7 @@ mod merge;
 mod mesh;
 mod modes;
 mod plot;
+mod report;
 mod rexs_export;
 mod run;
 mod schema;
@@ -58,6 +59,9 @@ enum Command {
     Plot(plot::Args),
     /// CSV from a sweep's results.jsonl.
     Export(export::Args),
+    /// One self-contained HTML page of a sweep or speed-sweep directory: manifest,
+    /// warnings, figures, sortable/filterable case table, heat map.
+    Report(report::Args),
     /// Throughput of the cpu and gpu backends vs batch size (fields/s, slices/s, case-steps/s).
     Bench(bench::Args),
     /// JSON Schema of a rig config (or, with --sweep-spec, of a sweep spec), for editors.
@@ -80,6 +84,7 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
         Command::Merge(a) => merge::run(a),
         Command::Plot(a) => plot::run(a),
         Command::Export(a) => export::run(a),
+        Command::Report(a) => report::run(a),
         Command::Bench(a) => bench::run(a),
     }
 }

@@ -1,0 +1,161 @@
+//! `gearsweep report`: the page of a small 2-axis sweep, checked in headless Chromium
+//! (installed by scripts/test.sh when missing): loaded from a file URL with
+//! `#selftest`, the page sorts, filters and counts its rows and writes the verdict
+//! into the DOM (`--dump-dom`); script errors make it fail; a screenshot is written to
+//! the target dir (`tmp/report/sweep/report.png`) for a person to look at.
+
+mod common;
+
+use common::gearsweep;
+use serde_json::json;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn scratch(name: &str) -> PathBuf {
+    let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join("report").join(name);
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// A 3 × 2 sweep at 4 mesh periods, with a heat map drawn into it.
+fn small_sweep(d: &Path) -> PathBuf {
+    let spec = d.join("spec.json");
+    let v = json!({"name": "report-test", "base": {"builtin": "paper_spur"},
+        "axes": [{"path": "shafts.bearing_spacing_mm", "values": [320, 480, 640]},
+                 {"path": "operating.speed_rad_s", "values": [300, 550]}],
+        "design": {"type": "grid"}});
+    std::fs::write(&spec, v.to_string()).unwrap();
+    let out = d.join("sweep");
+    let (code, _, err) = gearsweep(&[
+        "sweep",
+        spec.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--mesh-periods",
+        "4",
+        "--quiet",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let (code, _, err) = gearsweep(&[
+        "plot",
+        out.to_str().unwrap(),
+        "--x",
+        "bearing_spacing_mm",
+        "--y",
+        "speed_rad_s",
+        "--output",
+        "dte_rms_um",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    out
+}
+
+fn chromium() -> Option<&'static str> {
+    ["chromium", "chromium-browser"].into_iter().find(|b| {
+        Command::new(b)
+            .arg("--version")
+            .output()
+            .is_ok_and(|o| o.status.success())
+    })
+}
+
+#[test]
+fn the_report_page_is_self_contained_and_passes_its_browser_check() {
+    let d = scratch("sweep");
+    let dir = small_sweep(&d);
+    let (code, _, err) = gearsweep(&["report", dir.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    let page = dir.join("report.html");
+    let html = std::fs::read_to_string(&page).unwrap();
+    // Self-contained: no external script, style, image or font.
+    for bad in ["src=\"http", "href=\"http", "<link", "@import", "url(http"] {
+        assert!(!html.contains(bad), "the page loads `{bad}…`");
+    }
+    assert_eq!(html.matches("<tr id=\"case-").count(), 6, "one row per case");
+    assert!(html.contains("<svg"), "the map's SVG is inline");
+    assert!(html.contains("href=\"#case-c0000\""), "heat-map cells link to rows");
+
+    let Some(browser) = chromium() else {
+        assert!(
+            std::env::var_os("GEARSWEEP_ALLOW_NO_BROWSER").is_some(),
+            "no chromium: scripts/test.sh installs the Debian package `chromium`; set GEARSWEEP_ALLOW_NO_BROWSER=1 to skip"
+        );
+        return;
+    };
+    let url = format!("file://{}#selftest", page.canonicalize().unwrap().display());
+    let common = [
+        "--headless",
+        "--no-sandbox",
+        "--disable-gpu",
+        "--hide-scrollbars",
+        "--enable-logging=stderr",
+        "--virtual-time-budget=5000",
+        "--window-size=1200,1400",
+    ];
+    let out = Command::new(browser)
+        .args(common)
+        .arg("--dump-dom")
+        .arg(&url)
+        .output()
+        .unwrap();
+    let dom = String::from_utf8_lossy(&out.stdout);
+    let log = String::from_utf8_lossy(&out.stderr);
+    let verdict = dom
+        .split("<pre id=\"selftest\"")
+        .nth(1)
+        .and_then(|s| s.split("</pre>").next())
+        .unwrap_or_else(|| panic!("no selftest element in the DOM:\n{dom}\n{log}"));
+    assert!(verdict.contains("SELFTEST PASS"), "{verdict}");
+    assert!(
+        verdict.contains("rows 6 of 6") && verdict.contains("script errors: 0"),
+        "{verdict}"
+    );
+    // Console errors of the page (chromium logs them as CONSOLE lines with "Uncaught").
+    assert!(!log.contains("Uncaught"), "console errors:\n{log}");
+    let shot = d.join("report.png");
+    let out = Command::new(browser)
+        .args(common)
+        .arg(format!("--screenshot={}", shot.display()))
+        .arg(url.trim_end_matches("#selftest"))
+        .output()
+        .unwrap();
+    assert!(
+        shot.metadata().is_ok_and(|m| m.len() > 10_000),
+        "no screenshot: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+#[test]
+fn a_speed_sweep_directory_has_a_report_too() {
+    let d = scratch("speed-sweep");
+    let (code, _, err) = gearsweep(&[
+        "speed-sweep",
+        "--from",
+        "300",
+        "--to",
+        "320",
+        "--step",
+        "10",
+        "--mesh-periods",
+        "4",
+        "--out",
+        d.to_str().unwrap(),
+        "--no-plots",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let (code, _, err) = gearsweep(&["report", d.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    let html = std::fs::read_to_string(d.join("report.html")).unwrap();
+    assert_eq!(html.matches("<tr id=\"case-").count(), 3);
+    assert!(
+        html.contains("null dynamic coefficients"),
+        "the warnings are on the page"
+    );
+    // A directory that is neither says so.
+    let empty = scratch("empty");
+    let (code, _, err) = gearsweep(&["report", empty.to_str().unwrap()]);
+    assert_eq!(code, 2);
+    assert!(err.contains("is not a sweep or speed-sweep directory"), "{err}");
+}
