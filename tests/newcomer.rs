@@ -382,3 +382,33 @@ fn run_prints_plausibility_warnings() {
         "{err}"
     );
 }
+
+#[test]
+fn the_schema_carries_the_plausibility_ranges() {
+    // Every rule of config::plausibility::RULES lands on its property, with both ranges.
+    let (code, out, err) = gearsweep(&["schema"]);
+    assert_eq!(code, 0, "{err}");
+    let v: Value = serde_json::from_str(&out).unwrap();
+    let text = out.as_str();
+    assert_eq!(
+        text.matches("\"x-typical-range\"").count(),
+        plausibility::RULES.len(),
+        "{text}"
+    );
+    let mut found = Vec::new();
+    fn walk(v: &Value, found: &mut Vec<(String, Value)>) {
+        match v {
+            Value::Object(m) => {
+                if let Some(q) = m.get("x-range-quantity") {
+                    found.push((q.as_str().unwrap().to_string(), m["x-physical-range"].clone()));
+                }
+                m.values().for_each(|x| walk(x, found));
+            }
+            Value::Array(a) => a.iter().for_each(|x| walk(x, found)),
+            _ => {}
+        }
+    }
+    walk(&v, &mut found);
+    let clearance = found.iter().find(|(q, _)| q.starts_with("clearance ratio")).unwrap();
+    assert_eq!(clearance.1, json!([0.1, 10.0]));
+}

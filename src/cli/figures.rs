@@ -64,8 +64,8 @@ pub fn speed_sweep_figures(
         ..Default::default()
     };
     let dc_caption = vec![
-        "R = σ_N / σ_REF at each root gauge (paper eqs. 3–4): σ_N the dynamic root stress; σ_REF the static root stress of the".to_string(),
-        "total static load C_r/(R_b cos β_b) spread over the face width at the pitch circle (src/gear/root_stress.rs).".to_string(),
+        "R = σ_N / σ_REF at each root gauge (paper eqs. 3–4): σ_N the dynamic root stress; σ_REF the root stress of the total static".to_string(),
+        "load C_m/(R_b1 cos β_b) (C_m the pinion torque) spread over the face width at the pitch circle (src/gear/root_stress.rs).".to_string(),
         run_line.clone(),
     ];
     write_figure(&dir.join("dynamic_coefficient"), &[dc], 1, (1000, 650), &dc_caption).map_err(|e| anyhow!(e))?;
