@@ -851,7 +851,8 @@ fn maps_are_drawn_and_not_blank() {
     let m = gearsweep::sweep::maps::plot(&out, &req, &stem).unwrap();
     assert_eq!(m.cells, (2, 1));
     let ((w, h), colours) = png_stats(&stem.with_extension("png"));
-    assert_eq!((w, h), (1000, 650));
+    // 650 px of plot and two caption lines under it (2 × 20 + 8 px).
+    assert_eq!((w, h), (1000, 698));
     assert!(colours > 10);
     // Bad requests name the flag.
     for (args, key) in [
