@@ -412,3 +412,59 @@ fn the_schema_carries_the_plausibility_ranges() {
     let clearance = found.iter().find(|(q, _)| q.starts_with("clearance ratio")).unwrap();
     assert_eq!(clearance.1, json!([0.1, 10.0]));
 }
+
+/// Pixels of `png` with exactly the colour `rgb`.
+fn count_colour(png: &Path, rgb: [u8; 3]) -> usize {
+    image::open(png)
+        .unwrap()
+        .to_rgb8()
+        .pixels()
+        .filter(|p| p.0 == rgb)
+        .count()
+}
+
+#[test]
+fn figures_explain_themselves() {
+    // One speed, 8 mesh periods: the dynamic coefficients are null and the bearing
+    // temperatures a single point per bearing.
+    let d = scratch("figures");
+    let (code, _, err) = gearsweep(&[
+        "speed-sweep",
+        "--from",
+        "300",
+        "--to",
+        "300",
+        "--step",
+        "10",
+        "--mesh-periods",
+        "8",
+        "--out",
+        s(&d),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    // The empty plot says why in its plot area, in the no-data red (180, 0, 0).
+    assert!(
+        count_colour(&d.join("dynamic_coefficient.png"), [180, 0, 0]) > 200,
+        "no no-data note"
+    );
+    let svg = std::fs::read_to_string(d.join("dynamic_coefficient.svg")).unwrap();
+    assert!(
+        svg.contains("no data: output window (4 mesh periods) shorter than one pinion"),
+        "no-data text"
+    );
+    // Caption: what R is and where σ_REF comes from, the run settings and the backend.
+    assert!(
+        svg.contains("R = σ_N / σ_REF")
+            && svg.contains("8 mesh periods (output window 4)")
+            && svg.contains("backend cpu")
+    );
+    // A single speed still shows: one marker per bearing in the series colours
+    // (B1 blue (31, 119, 180)); bearings are labelled with their shaft.
+    let t = d.join("bearing_temperatures.png");
+    assert!(count_colour(&t, [31, 119, 180]) > 20, "no marker for a single x value");
+    let svg = std::fs::read_to_string(d.join("bearing_temperatures.svg")).unwrap();
+    assert!(svg.contains("B1 (pinion shaft)") && svg.contains("B4 (gear shaft)"));
+    // Loci: coloured by speed, with the colour bar's title.
+    let svg = std::fs::read_to_string(d.join("journal_loci.svg")).unwrap();
+    assert!(svg.contains("pinion speed (rad/s)"), "colour bar title");
+}
