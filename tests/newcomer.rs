@@ -86,20 +86,7 @@ fn a_short_output_window_is_announced_counted_and_stored() {
 #[test]
 fn speed_sweep_warns_about_null_coefficients() {
     let d = scratch("speed-sweep");
-    let (code, _, err) = gearsweep(&[
-        "speed-sweep",
-        "--from",
-        "300",
-        "--to",
-        "310",
-        "--step",
-        "10",
-        "--mesh-periods",
-        "8",
-        "--out",
-        s(&d),
-        "--no-plots",
-    ]);
+    let (code, _, err) = common::speed_sweep(&d, "300", "310", "8", &["--no-plots"]);
     assert_eq!(code, 0, "{err}");
     assert!(
         err.contains("warning: simulation.output_periods = 4: null dynamic coefficients"),
@@ -428,19 +415,7 @@ fn figures_explain_themselves() {
     // One speed, 8 mesh periods: the dynamic coefficients are null and the bearing
     // temperatures a single point per bearing.
     let d = scratch("figures");
-    let (code, _, err) = gearsweep(&[
-        "speed-sweep",
-        "--from",
-        "300",
-        "--to",
-        "300",
-        "--step",
-        "10",
-        "--mesh-periods",
-        "8",
-        "--out",
-        s(&d),
-    ]);
+    let (code, _, err) = common::speed_sweep(&d, "300", "300", "8", &[]);
     assert_eq!(code, 0, "{err}");
     // The empty plot says why in its plot area, in the no-data red (180, 0, 0).
     assert!(

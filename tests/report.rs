@@ -130,20 +130,7 @@ fn the_report_page_is_self_contained_and_passes_its_browser_check() {
 #[test]
 fn a_speed_sweep_directory_has_a_report_too() {
     let d = scratch("speed-sweep");
-    let (code, _, err) = gearsweep(&[
-        "speed-sweep",
-        "--from",
-        "300",
-        "--to",
-        "320",
-        "--step",
-        "10",
-        "--mesh-periods",
-        "4",
-        "--out",
-        d.to_str().unwrap(),
-        "--no-plots",
-    ]);
+    let (code, _, err) = common::speed_sweep(&d, "300", "320", "4", &["--no-plots"]);
     assert_eq!(code, 0, "{err}");
     let (code, _, err) = gearsweep(&["report", d.to_str().unwrap()]);
     assert_eq!(code, 0, "{err}");

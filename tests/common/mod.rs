@@ -14,3 +14,30 @@ pub fn gearsweep(args: &[&str]) -> (i32, String, String) {
         String::from_utf8_lossy(&out.stderr).into_owned(),
     )
 }
+
+/// Runs `gearsweep speed-sweep --from FROM --to TO --step 10 --mesh-periods N --out OUT`
+/// plus `extra`: (exit code, stdout, stderr).
+#[allow(dead_code)] // not every test binary that includes this module uses it
+pub fn speed_sweep(
+    out: &std::path::Path,
+    from: &str,
+    to: &str,
+    mesh_periods: &str,
+    extra: &[&str],
+) -> (i32, String, String) {
+    let mut args = vec![
+        "speed-sweep",
+        "--from",
+        from,
+        "--to",
+        to,
+        "--step",
+        "10",
+        "--mesh-periods",
+        mesh_periods,
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    args.extend_from_slice(extra);
+    gearsweep(&args)
+}
