@@ -19,6 +19,7 @@ pub mod gpu;
 pub mod interop;
 pub mod kernels;
 pub mod plot;
+pub mod report;
 pub mod run_up;
 pub mod samples;
 pub mod search;

@@ -104,7 +104,8 @@ fn a_rexs_model_can_be_the_base() {
     // A broken model is refused under the spec key `base.path`.
     let dir = tmp("rexs-base");
     std::fs::write(dir.join("bad.rexsj"), "{ not json").unwrap();
-    let spec = json!({"name": "r", "base": {"path": dir.join("bad.rexsj").to_str().unwrap()}});
+    let spec = json!({"name": "r", "base": {"path": dir.join("bad.rexsj").to_str().unwrap()},
+        "axes": [{"path": "operating.speed_rad_s", "values": [300]}]});
     let (key, msg) = reject(&spec);
     assert_eq!(key, "base.path", "{msg}");
 }
@@ -850,7 +851,8 @@ fn maps_are_drawn_and_not_blank() {
     let m = gearsweep::sweep::maps::plot(&out, &req, &stem).unwrap();
     assert_eq!(m.cells, (2, 1));
     let ((w, h), colours) = png_stats(&stem.with_extension("png"));
-    assert_eq!((w, h), (1000, 650));
+    // 650 px of plot and two caption lines under it (2 × 20 + 8 px).
+    assert_eq!((w, h), (1000, 698));
     assert!(colours > 10);
     // Bad requests name the flag.
     for (args, key) in [

@@ -206,6 +206,7 @@ fn figures_of(cal: &Calibration, r: &CalibrationResult, dir: &Path) -> Result<()
         series.push(Series {
             label: format!("{stage} stage"),
             points,
+            ..Default::default()
         });
     }
     write_figure(
@@ -215,10 +216,15 @@ fn figures_of(cal: &Calibration, r: &CalibrationResult, dir: &Path) -> Result<()
             x_label: "generation (modal, then dynamic)".into(),
             y_label: "log10 misfit".into(),
             series,
-            circle: None,
+            no_data: "no candidate evaluated yet".into(),
+            ..Default::default()
         }],
         1,
         (900, 500),
+        &[format!(
+            "Best weighted mean-square misfit of the targets per generation of `{}` (modal pre-stage, then dynamic confirmation).",
+            cal.spec.name
+        )],
     )?;
     if r.best.runs.is_empty() {
         return Ok(());
@@ -231,6 +237,7 @@ fn figures_of(cal: &Calibration, r: &CalibrationResult, dir: &Path) -> Result<()
             .map(|g| Series {
                 label: format!("simulated {g}"),
                 points: run.speeds_rad_s.iter().copied().zip(run.curve(Some(g))).collect(),
+                ..Default::default()
             })
             .collect();
         let y = run.curve(None);
@@ -279,6 +286,7 @@ fn figures_of(cal: &Calibration, r: &CalibrationResult, dir: &Path) -> Result<()
                         series.push(Series {
                             label: format!("measured {}", t.column.clone().unwrap_or_default()),
                             points: c.speeds.iter().copied().zip(c.values.iter().copied()).collect(),
+                            ..Default::default()
                         });
                     }
                 }
@@ -289,6 +297,7 @@ fn figures_of(cal: &Calibration, r: &CalibrationResult, dir: &Path) -> Result<()
             series.push(Series {
                 label: "measured (targets)".into(),
                 points: marks,
+                ..Default::default()
             });
         }
         panels.push(Panel {
@@ -296,10 +305,19 @@ fn figures_of(cal: &Calibration, r: &CalibrationResult, dir: &Path) -> Result<()
             x_label: "pinion speed (rad/s)".into(),
             y_label: "dynamic coefficient".into(),
             series,
-            circle: None,
+            no_data: "no finite dynamic coefficient in this run".into(),
+            ..Default::default()
         });
     }
     let cols = panels.len().min(2);
     let rows = panels.len().div_ceil(cols) as u32;
-    write_figure(&dir.join("runups"), &panels, cols, (700 * cols as u32, 450 * rows))
+    write_figure(
+        &dir.join("runups"),
+        &panels,
+        cols,
+        (700 * cols as u32, 450 * rows),
+        &[
+            "Dynamic coefficient R = max over the output window of the root stress of the gauged tooth / its quasi-static value at the same torque (σ_REF), the largest over the gauges; diamonds: the calibration targets.".to_string(),
+        ],
+    )
 }

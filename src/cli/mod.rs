@@ -13,6 +13,7 @@ mod merge;
 mod mesh;
 mod modes;
 mod plot;
+mod report;
 mod rexs_export;
 mod run;
 mod schema;
@@ -59,6 +60,9 @@ enum Command {
     Plot(plot::Args),
     /// CSV from a sweep's results.jsonl.
     Export(export::Args),
+    /// One self-contained HTML page of a sweep or speed-sweep directory: manifest,
+    /// warnings, figures, sortable/filterable case table, heat map.
+    Report(report::Args),
     /// Throughput of the cpu and gpu backends vs batch size (fields/s, slices/s, case-steps/s).
     Bench(bench::Args),
     /// Identify a rig's unknowns from measured run-ups / resonances (docs/calibration.md).
@@ -84,16 +88,40 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
         Command::Merge(a) => merge::run(a),
         Command::Plot(a) => plot::run(a),
         Command::Export(a) => export::run(a),
+        Command::Report(a) => report::run(a),
         Command::Bench(a) => bench::run(a),
     }
 }
 
 /// Loads CONFIG (`.json`, or a REXS `.rexsj`/`.rexs` model, imported strictly: unsupported
 /// components refuse the file), or the built-in paper spur rig when none is given.
+/// Prints the config's plausibility warnings (values outside their typical range) on stderr.
 pub fn load_config(path: Option<&std::path::Path>) -> Result<RigConfig> {
+    let cfg = load_config_quiet(path)?;
+    warn_plausibility(&cfg);
+    Ok(cfg)
+}
+
+/// Prints `warning: …` on stderr for each plausibility warning of `cfg`.
+pub fn warn_plausibility(cfg: &RigConfig) {
+    for w in cfg.plausibility_warnings() {
+        eprintln!("warning: {w}");
+    }
+}
+
+/// [`load_config`] without the warnings, for commands that change the config first
+/// (they print the warnings of the config they run).
+pub fn load_config_quiet(path: Option<&std::path::Path>) -> Result<RigConfig> {
     Ok(match path {
         Some(p) => {
-            let (cfg, notes) = gearsweep::interop::read_config(p)?;
+            let (cfg, notes) = gearsweep::interop::read_config(p).map_err(|e| match looks_like_sweep_spec(p) {
+                true => anyhow::anyhow!(
+                    "{e}\n  {} looks like a sweep spec (it has `base` and `axes`/`design`), not a rig config: run it with `gearsweep sweep {}`",
+                    p.display(),
+                    p.display()
+                ),
+                false => e.into(),
+            })?;
             for n in &notes {
                 eprintln!("note: {n}");
             }
@@ -101,6 +129,18 @@ pub fn load_config(path: Option<&std::path::Path>) -> Result<RigConfig> {
         }
         None => config::builtin(BuiltinRig::PaperSpur),
     })
+}
+
+/// Whether the JSON file at `p` has the top-level keys of a sweep spec (`base` and
+/// `axes` or `design`).
+fn looks_like_sweep_spec(p: &std::path::Path) -> bool {
+    let Ok(text) = std::fs::read_to_string(p) else {
+        return false;
+    };
+    let Ok(serde_json::Value::Object(top)) = serde_json::from_str::<serde_json::Value>(&text) else {
+        return false;
+    };
+    top.contains_key("base") && (top.contains_key("axes") || top.contains_key("design"))
 }
 
 /// The bearing spacing of a case (mm): `--spacing-mm` or the config's. The flag is

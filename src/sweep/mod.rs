@@ -10,7 +10,8 @@
 //! - [`export`]: CSV from the JSON lines;
 //! - [`parquet`]: Parquet from the JSON lines (case inputs, flattened outputs, list columns);
 //! - [`maps`]: heat maps over two axes and line plots over one;
-//! - [`progress`]: progress bar on a terminal, plain lines otherwise.
+//! - [`progress`]: progress bar on a terminal, plain lines otherwise;
+//! - [`summary`]: counts of ok/failed cases, null outputs and warnings (manifest, final line).
 
 pub mod cases;
 mod error;
@@ -21,6 +22,7 @@ pub mod progress;
 pub mod runner;
 pub mod shard;
 pub mod spec;
+pub mod summary;
 
 pub use cases::Case;
 pub use error::SweepError;
