@@ -10,6 +10,12 @@ pub enum BuiltinRig {
     PaperSpur,
     /// Helical pair (β = 12.5°) of the paper, 640 mm bearing spacing.
     PaperHelical,
+    /// The spur rig with the three values identified by `gearsweep calibrate` on the
+    /// paper's Fig. 4 (bounds declared in docs/paper-rig.md before the fit; provenance in
+    /// the config's `calibration` block).
+    PaperSpurCalibrated,
+    /// The helical rig with the same calibrated values (a prediction: not fitted on it).
+    PaperHelicalCalibrated,
 }
 
 impl BuiltinRig {
@@ -18,6 +24,8 @@ impl BuiltinRig {
         match self {
             BuiltinRig::PaperSpur => include_str!("../../configs/paper-spur.json"),
             BuiltinRig::PaperHelical => include_str!("../../configs/paper-helical.json"),
+            BuiltinRig::PaperSpurCalibrated => include_str!("../../configs/paper-spur-calibrated.json"),
+            BuiltinRig::PaperHelicalCalibrated => include_str!("../../configs/paper-helical-calibrated.json"),
         }
     }
 }

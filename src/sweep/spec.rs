@@ -517,10 +517,16 @@ pub fn resolve_base(base: &Base, dir: &Path) -> Result<RigConfig, SweepError> {
         Base::Builtin(name) => match name.as_str() {
             "paper_spur" | "paper-spur" => Ok(crate::config::builtin(BuiltinRig::PaperSpur)),
             "paper_helical" | "paper-helical" => Ok(crate::config::builtin(BuiltinRig::PaperHelical)),
+            "paper_spur_calibrated" | "paper-spur-calibrated" => {
+                Ok(crate::config::builtin(BuiltinRig::PaperSpurCalibrated))
+            }
+            "paper_helical_calibrated" | "paper-helical-calibrated" => {
+                Ok(crate::config::builtin(BuiltinRig::PaperHelicalCalibrated))
+            }
             other => Err(SweepError::invalid(
                 "base.builtin",
                 format!("\"{other}\""),
-                "known built-in rigs: paper_spur, paper_helical",
+                "known built-in rigs: paper_spur, paper_helical, paper_spur_calibrated, paper_helical_calibrated",
             )),
         },
         Base::Path(p) if crate::interop::rexs::is_rexs_path(Path::new(p)) => {
