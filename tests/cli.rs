@@ -63,6 +63,7 @@ fn mesh_json_keys() {
 fn run_json_keys() {
     let v = json(&["run", "--speed-rad-s", "400", "--mesh-periods", "4", "--json"]);
     assert_eq!(v["status"], "ok");
+    assert_eq!(v["halvings"], 0, "a healthy run halves no step");
     assert_eq!(v["dynamic_coefficient"].as_array().unwrap().len(), 4);
     for k in [
         "dte_rms_um",

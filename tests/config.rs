@@ -173,3 +173,13 @@ fn explicit_bearing_positions_are_checked() {
     v["shafts"]["gear"]["bearing_positions_mm"] = serde_json::json!([100.0, 1200.0]);
     from_json_str(&v.to_string()).unwrap();
 }
+
+#[test]
+fn newton_iteration_limit_is_checked() {
+    // One iteration can never converge (the contact set is confirmed by a second one).
+    for n in [0, 1, 1001] {
+        let (key, msg) = reject(|v| v["simulation"]["max_newton_iterations"] = n.into());
+        assert_eq!(key, "simulation.max_newton_iterations", "{msg}");
+        assert!(msg.contains(&n.to_string()) && msg.contains("[2, 1000]"), "{msg}");
+    }
+}

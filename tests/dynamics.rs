@@ -8,7 +8,7 @@
 
 use gearsweep::backend::CpuBackend;
 use gearsweep::config::{builtin, BearingModel, BuiltinRig, MeshStiffnessModel, RigConfig};
-use gearsweep::dynamics::{run_batch, CaseResult, CaseSpec, RunOptions};
+use gearsweep::dynamics::{run_batch, CaseResult, CaseSpec, HistoryRow, RunOptions};
 use gearsweep::gear::averaged_stiffness_matrix;
 use gearsweep::shaft::modes::{rig_modes, tooth_critical_speeds};
 use gearsweep::shaft::{isotropic_bearings, Rig};
@@ -171,6 +171,62 @@ fn a_failing_case_does_not_stop_the_batch() {
     assert!(r[0].status.starts_with("failed:"), "{}", r[0].status);
     assert_eq!(r[1].status, "ok");
     assert!(r[1].steps > 0);
+}
+
+/// The paper spur case at 550 rad/s over 8 mesh periods (window: the last 4) with
+/// `max_newton_iterations` and `steps_per_mesh_period`, and its history.
+fn history_550(max_newton: usize, steps_per_period: usize) -> (CaseResult, Vec<HistoryRow>) {
+    let mut c = builtin(BuiltinRig::PaperSpur);
+    c.simulation.mesh_periods = 8;
+    c.simulation.output_periods = 4;
+    c.simulation.steps_per_mesh_period = steps_per_period;
+    c.simulation.max_newton_iterations = max_newton;
+    let spec = CaseSpec::new(&c, 550.0, c.operating.torque_n_m, c.shafts.bearing_spacing_mm);
+    run_batch(&[spec], &mut CpuBackend::new(), &RunOptions { history: true }).remove(0)
+}
+
+#[test]
+fn halved_steps_follow_the_run_at_half_the_step() {
+    // Two Newton iterations per step (the fewest that can converge) make some steps of
+    // the paper case fail and be redone as two (or more) half steps. Reference: the same
+    // run with the step halved everywhere (128 steps per mesh period), compared at the
+    // common instants. Newmark is second order, so the run at dt differs from it by its
+    // discretisation error e_dt (here ≈ 0.08 µm of DTE); the forced run integrates some
+    // steps at dt/2 like the reference and the rest exactly like the run at dt, so its
+    // distance to the reference is at most e_dt, up to the Newton tolerance (1e-10 m
+    // per correction, ≈ 1e-4 µm of DTE; bound 2e-4 µm). A halved step closed twice
+    // (full-step Φ on the half step's S⁻¹b, dt added again) shifts the history by a
+    // step and breaks the time check and the bound by orders of magnitude.
+    let (forced, hf) = history_550(2, 64);
+    let (base, hb) = history_550(30, 64);
+    let (_, hh) = history_550(30, 128);
+    assert_eq!(forced.status, "ok");
+    assert_eq!(base.halvings, 0, "the default run needs no halving");
+    assert!(forced.halvings > 0, "2 Newton iterations must force halvings");
+    assert_eq!(forced.steps, 8 * 64);
+    assert_eq!(hf.len(), hb.len());
+    let mesh_period = 2.0 * std::f64::consts::PI / (26.0 * 550.0);
+    assert!((hf.last().unwrap().time_s / (8.0 * mesh_period) - 1.0).abs() < 1e-12);
+    let distance = |h: &[HistoryRow]| -> (f64, f64) {
+        let mut d: (f64, f64) = (0.0, 0.0);
+        for (k, r) in h.iter().enumerate() {
+            let q = &hh[2 * k + 1];
+            assert!((q.time_s - r.time_s).abs() < 1e-12 * q.time_s, "instants differ");
+            d.0 = d.0.max((q.dte_um - r.dte_um).abs());
+            for (a, b) in q.journals_um.iter().zip(&r.journals_um) {
+                d.1 = d.1.max((a - b).abs());
+            }
+        }
+        d
+    };
+    let (df, db) = (distance(&hf), distance(&hb));
+    assert!(
+        df.0 <= db.0 + 2e-4,
+        "DTE: forced {} µm vs base {} µm from the dt/2 run",
+        df.0,
+        db.0
+    );
+    assert!(df.1 <= db.1 + 2e-4, "journals: forced {} µm vs base {} µm", df.1, db.1);
 }
 
 #[test]

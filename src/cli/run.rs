@@ -102,8 +102,8 @@ pub fn run(a: Args) -> Result<ExitCode> {
             );
         }
         println!(
-            "  Newton iterations mean {:.2} (max {}), wall {:.2} s",
-            r.newton_iterations_mean, r.newton_iterations_max, r.wall_time_s
+            "  Newton iterations mean {:.2} (max {}), {} step halvings, wall {:.2} s",
+            r.newton_iterations_mean, r.newton_iterations_max, r.halvings, r.wall_time_s
         );
     }
     Ok(if ok { ExitCode::SUCCESS } else { ExitCode::from(1) })

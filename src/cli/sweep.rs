@@ -350,6 +350,7 @@ fn case_result(o: &Value) -> Option<CaseResult> {
         thermal_iterations: o["thermal_iterations"].as_u64().unwrap_or(0) as usize,
         centre_distance_change_um: f(&o["centre_distance_change_um"]),
         steps: o["steps"].as_u64().unwrap_or(0) as usize,
+        halvings: o["halvings"].as_u64().unwrap_or(0) as usize,
         wall_time_s: f(&o["wall_time_s"]),
         status: o["status"].as_str().unwrap_or("").to_string(),
         warnings: o["warnings"]

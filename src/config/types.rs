@@ -421,6 +421,16 @@ pub struct SimulationConfig {
     /// Mesh stiffness in the time integration.
     #[serde(default)]
     pub mesh_model: MeshStiffnessModel,
+    /// Newton iterations allowed per time step (at every step size) before the step is
+    /// retried as two half steps (up to three halvings; a case that cannot complete a
+    /// step then fails). 30 by default; at least 2, because a step converges only once
+    /// a second iteration confirms the mesh contact set.
+    #[serde(default = "default_max_newton")]
+    pub max_newton_iterations: usize,
+}
+
+fn default_max_newton() -> usize {
+    30
 }
 
 fn default_gravity() -> f64 {
@@ -494,6 +504,7 @@ impl Default for SimulationConfig {
             bearing_model: BearingModel::default(),
             linear_bearing_stiffness_n_per_m: default_linear_bearing(),
             mesh_model: MeshStiffnessModel::default(),
+            max_newton_iterations: default_max_newton(),
         }
     }
 }

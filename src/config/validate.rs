@@ -339,6 +339,13 @@ impl RigConfig {
                 format!("must lie in [1, mesh_periods = {}]", sim.mesh_periods),
             ));
         }
+        if !(2..=1000).contains(&sim.max_newton_iterations) {
+            return Err(ConfigError::invalid(
+                "simulation.max_newton_iterations",
+                sim.max_newton_iterations,
+                "must lie in [2, 1000] (a step converges only once a second iteration confirms the mesh contact set)",
+            ));
+        }
         within(
             "simulation.modal_damping_ratio",
             sim.modal_damping_ratio,

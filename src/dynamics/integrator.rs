@@ -15,8 +15,11 @@
 //!
 //! Lockstep: at every Newton iteration all unconverged cases' bearings go to the
 //! backend in one call and all their mesh contacts in another. A case whose Newton
-//! iteration fails retries the step with two half steps (up to 3 halvings) on its
-//! own before it is recorded as failed; failed cases leave the batch.
+//! iteration fails (no convergence within `simulation.max_newton_iterations`, a
+//! bearing error, a singular or non-finite update) retries the step with two half
+//! steps (up to 3 halvings, each half step again a Newmark step of its own size) on
+//! its own before it is recorded as failed; failed cases leave the batch. The
+//! halvings are counted per case (`halvings` in the results).
 
 use super::model::{bearing_name, CaseModel, CaseSpec, NONLINEAR_DOFS};
 use super::reduction::Reduced;
@@ -36,8 +39,6 @@ type M20 = SMatrix<f64, NONLINEAR_DOFS, NONLINEAR_DOFS>;
 /// ∂F/∂x (N/m) and ∂F/∂v (N·s/m) of one bearing.
 type BearingJacobian = ([[f64; 2]; 2], [[f64; 2]; 2]);
 
-/// Newton iterations allowed per step before the step is halved.
-const MAX_NEWTON: usize = 30;
 /// Step halvings allowed before a case fails.
 const MAX_HALVINGS: u32 = 3;
 /// Convergence: scaled correction (m; rotations × 0.1 m) below this (0.1 nm against
@@ -95,6 +96,9 @@ struct Accum {
     newton_total: usize,
     newton_max: usize,
     steps: usize,
+    /// Step halvings of the steps that needed them (a step done as four quarter steps
+    /// counts 2).
+    halvings: usize,
     history: Vec<HistoryRow>,
 }
 
@@ -123,6 +127,8 @@ struct CaseRun {
     slices: Vec<Slice>,
     active_prev: usize,
     iterations: usize,
+    /// Newton iterations allowed per step (`simulation.max_newton_iterations`).
+    max_newton: usize,
     converged: bool,
     failed: Option<DynamicsError>,
     // Outputs.
@@ -229,6 +235,7 @@ impl CaseRun {
             slices: Vec::new(),
             active_prev: usize::MAX,
             iterations: 0,
+            max_newton: sim.max_newton_iterations,
             converged: false,
             failed: None,
             section,
@@ -255,6 +262,13 @@ impl CaseRun {
 
     fn running(&self) -> bool {
         self.failed.is_none() && self.step < self.total_steps
+    }
+
+    /// Whether the current step was started but not completed by the lockstep Newton
+    /// loop (no convergence, or an iteration failed): it is then retried with halved
+    /// steps.
+    fn step_pending(&self) -> bool {
+        self.step < self.total_steps && (self.failed.is_some() || !self.converged)
     }
 
     /// Newmark prediction of a step of size `dt` from the current state: b, S⁻¹b, slices.
@@ -431,17 +445,21 @@ impl CaseRun {
         self.v = v_new;
         self.a = a_new;
         self.time += dt;
-        if !record {
-            return;
+        if record {
+            self.close_step(self.iterations);
         }
+    }
+
+    /// Counts a completed time step that took `iterations` Newton iterations and
+    /// records its outputs when it lies in the output window.
+    fn close_step(&mut self, iterations: usize) {
         self.step += 1;
-        self.acc.newton_total += self.iterations;
-        self.acc.newton_max = self.acc.newton_max.max(self.iterations);
+        self.acc.newton_total += iterations;
+        self.acc.newton_max = self.acc.newton_max.max(iterations);
         self.acc.steps += 1;
-        if self.step <= self.window_start {
-            return;
+        if self.step > self.window_start {
+            self.record();
         }
-        self.record();
     }
 
     fn record(&mut self) {
@@ -497,15 +515,25 @@ impl CaseRun {
         }
     }
 
-    fn note_pressure(&mut self, b: usize, p: f64) {
-        if self.step >= self.window_start {
-            self.acc.max_pressure[b] = self.acc.max_pressure[b].max(p);
+    /// Peak film pressures of an evaluation, kept when the step lies in the window and
+    /// the Newton update did not fail.
+    fn note_pressures(&mut self, answers: &[Result<BearingAnswer, BearingError>]) {
+        if self.failed.is_some() || self.step < self.window_start {
+            return;
+        }
+        for (b, a) in answers.iter().enumerate() {
+            if let Ok(a) = a {
+                self.acc.max_pressure[b] = self.acc.max_pressure[b].max(a.max_pressure);
+            }
         }
     }
 
-    /// Retries the step with halved steps on this case alone (serial backend calls).
-    fn recover(&mut self, backend: &mut dyn Backend, case: usize) -> Result<(), DynamicsError> {
-        // Restore the state at the start of the step (finish was not called).
+    /// Retries the current step (started at the state x, v, a, time, which `finish`
+    /// has not touched) as 2, 4, 8 substeps of dt/2, dt/4, dt/8 on this case alone
+    /// (serial backend calls), then counts it as one completed step. `spent` is the
+    /// Newton iterations the failed lockstep attempt took.
+    fn recover(&mut self, backend: &mut dyn Backend, case: usize, spent: usize) -> Result<(), DynamicsError> {
+        let mut iterations = spent;
         for level in 1..=MAX_HALVINGS {
             while self.halved.len() < level as usize {
                 let dt = self.stepper.dt / 2f64.powi(self.halved.len() as i32 + 1);
@@ -517,9 +545,10 @@ impl CaseRun {
             for _ in 0..substeps {
                 self.prepare(level);
                 self.failed = None;
-                while !self.converged && self.failed.is_none() && self.iterations < MAX_NEWTON {
+                while !self.converged && self.failed.is_none() && self.iterations < self.max_newton {
                     self.iterate_alone(backend, case, level);
                 }
+                iterations += self.iterations;
                 if !self.converged || self.failed.is_some() {
                     ok = false;
                     break;
@@ -528,6 +557,8 @@ impl CaseRun {
             }
             if ok {
                 self.failed = None;
+                self.acc.halvings += level as usize;
+                self.close_step(iterations);
                 return Ok(());
             }
             self.x = x0;
@@ -560,6 +591,7 @@ impl CaseRun {
             &mut mesh,
         );
         self.newton(level, &mut out, &mesh[0]);
+        self.note_pressures(&out);
     }
 
     /// Gauges whose tooth never entered the zone of contact in the output window, one
@@ -647,6 +679,7 @@ impl CaseRun {
             thermal_iterations: self.stat.thermal_iterations,
             centre_distance_change_um: self.stat.centre_distance_change * 1e6,
             steps: self.acc.steps,
+            halvings: self.acc.halvings,
             wall_time_s: wall,
             status: "ok".into(),
             warnings: self.warnings(),
@@ -695,6 +728,7 @@ fn failed_result(spec: &CaseSpec, e: &DynamicsError, wall: f64) -> CaseResult {
         thermal_iterations: 0,
         centre_distance_change_um: f64::NAN,
         steps: 0,
+        halvings: 0,
         wall_time_s: wall,
         status: format!("failed: {e}"),
         warnings: Vec::new(),
@@ -746,14 +780,19 @@ pub fn run_batch(
     }
 
     let total = runs.iter().flatten().map(|c| c.total_steps).max().unwrap_or(0);
+    let max_newton = runs.iter().flatten().map(|c| c.max_newton).max().unwrap_or(0);
     for _ in 0..total {
         runs.par_iter_mut()
             .flatten()
             .filter(|c| c.running())
             .for_each(|c| c.prepare(0));
-        for _ in 0..MAX_NEWTON {
+        for _ in 0..max_newton {
             let idx: Vec<usize> = (0..runs.len())
-                .filter(|&i| runs[i].as_ref().is_some_and(|c| c.running() && !c.converged))
+                .filter(|&i| {
+                    runs[i]
+                        .as_ref()
+                        .is_some_and(|c| c.running() && !c.converged && c.iterations < c.max_newton)
+                })
                 .collect();
             if idx.is_empty() {
                 break;
@@ -798,43 +837,40 @@ pub fn run_batch(
                 .zip(mesh_a.par_iter())
                 .for_each(|((c, ans), m)| {
                     c.newton(0, ans, m);
-                    if c.failed.is_none() {
-                        for (b, a) in ans.iter().enumerate() {
-                            if let Ok(a) = a {
-                                c.note_pressure(b, a.max_pressure);
-                            }
-                        }
-                    }
+                    c.note_pressures(ans);
                 });
         }
-        // Cases that did not converge recover alone with halved steps.
-        for i in 0..runs.len() {
-            let needs = runs[i].as_ref().is_some_and(|c| c.running() && !c.converged);
-            if needs {
-                let c = runs[i].as_mut().expect("checked");
-                if let Err(e) = c.recover(backend, i) {
-                    errors[i] = Some(e);
-                    runs[i] = None;
-                } else {
-                    c.step += 1;
-                    c.acc.steps += 1;
-                    c.acc.newton_total += MAX_NEWTON;
-                    if c.step > c.window_start {
-                        c.record();
-                    }
-                }
-            }
-        }
+        // Close the converged steps first, then retry the others alone with halved
+        // steps (a recovered step is closed by `recover`, never by `finish(0, …)`: the
+        // full-step Φ does not apply to the last half step's S⁻¹b).
         runs.par_iter_mut()
             .flatten()
             .filter(|c| c.running() && c.converged)
             .for_each(|c| c.finish(0, true));
+        for i in 0..runs.len() {
+            let needs = runs[i].as_ref().is_some_and(|c| c.step_pending());
+            if needs {
+                let c = runs[i].as_mut().expect("checked");
+                let spent = c.iterations;
+                if let Err(e) = c.recover(backend, i, spent) {
+                    errors[i] = Some(e);
+                    runs[i] = None;
+                }
+            }
+        }
     }
     let wall = t0.elapsed().as_secs_f64() / specs.len().max(1) as f64;
     specs
         .iter()
         .enumerate()
         .map(|(i, s)| match (&runs[i], &errors[i]) {
+            (Some(c), _) if c.step < c.total_steps => {
+                let e = DynamicsError::Incomplete {
+                    steps: c.step,
+                    total: c.total_steps,
+                };
+                (failed_result(s, &e, wall), Vec::new())
+            }
             (Some(c), _) => (c.result(wall), c.acc.history.clone()),
             (None, Some(e)) => (failed_result(s, e, wall), Vec::new()),
             (None, None) => unreachable!("each case is a run or an error"),

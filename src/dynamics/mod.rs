@@ -55,6 +55,15 @@ pub enum DynamicsError {
         /// Last scaled correction (m).
         residual: f64,
     },
+    /// The run stopped before its last step without another reason (a defect: every
+    /// failing step names its reason).
+    #[error("only {steps} of {total} time steps completed")]
+    Incomplete {
+        /// Steps completed.
+        steps: usize,
+        /// Steps of the run.
+        total: usize,
+    },
     /// A NaN or infinity appeared in the state.
     #[error("non-finite state at step {step}")]
     NonFinite {

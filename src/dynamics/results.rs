@@ -66,6 +66,10 @@ pub struct CaseResult {
     pub centre_distance_change_um: f64,
     /// Time steps simulated.
     pub steps: usize,
+    /// Step halvings: Newton failed at a step, which was then done as two half steps
+    /// (a step that needed quarter steps counts 2). Zero in a healthy run; the steps
+    /// concerned are integrated at the smaller step, so the results stay valid.
+    pub halvings: usize,
     /// Wall time of the case (s); in a batch, the batch's time divided by its cases.
     pub wall_time_s: f64,
     /// "ok" or "failed: <reason>".
