@@ -186,6 +186,54 @@ fn memory() -> Option<(u64, u64)> {
     Some((field("VmHWM:")?, field("VmRSS:")?))
 }
 
+/// Peak memory of a sweep as a function of its batch size: `fixed + per_case × batch`
+/// (bytes).
+struct MemoryModel {
+    /// The process, the backend and the set-ups running at once (one per core).
+    fixed: f64,
+    /// A case in flight after its set-up (reduced system, mesh, bearings, outputs).
+    per_case: f64,
+    /// The two batch sizes measured.
+    sizes: [usize; 2],
+}
+
+/// Resets the peak resident memory (VmHWM) to the current one (Linux ≥ 4.0); false
+/// where that is not possible.
+fn reset_peak_memory() -> bool {
+    std::fs::write("/proc/self/clear_refs", "5").is_ok()
+}
+
+/// Measures the peak resident memory of two short lockstep batches (cores and
+/// cores + 40 cases, drawn from `cfgs`, 2 mesh periods): the slope is the memory a
+/// case keeps while in flight, the intercept the process plus the set-ups that run
+/// concurrently (their transient full-model matrices and eigenproblems, one per core).
+fn memory_per_case(cfgs: &[gearsweep::config::RigConfig], backend: BackendChoice, cores: usize) -> Option<MemoryModel> {
+    let sizes = [cores.max(2), cores.max(2) + 40];
+    let mut peaks = [0.0; 2];
+    for (k, &size) in sizes.iter().enumerate() {
+        if !reset_peak_memory() {
+            return None;
+        }
+        let specs: Vec<CaseSpec> = (0..size)
+            .map(|i| {
+                let mut c = cfgs[i % cfgs.len()].clone();
+                c.simulation.mesh_periods = 2;
+                c.simulation.output_periods = 1;
+                CaseSpec { config: c }
+            })
+            .collect();
+        let mut b = make_backend(backend).ok()?;
+        let _ = run_batch(&specs, b.as_mut(), &RunOptions::default());
+        peaks[k] = memory()?.0 as f64;
+    }
+    let per_case = ((peaks[1] - peaks[0]) / (sizes[1] - sizes[0]) as f64).max(0.0);
+    Some(MemoryModel {
+        fixed: peaks[0] - per_case * sizes[0] as f64,
+        per_case,
+        sizes,
+    })
+}
+
 /// `--dry-run`: case count, calibration-based time estimate, memory.
 fn dry_run(
     sweep: &Sweep,
@@ -239,7 +287,6 @@ fn dry_run(
         return Ok(());
     }
     let periods_full = sweep.base_config().simulation.mesh_periods as f64;
-    let mem0 = memory();
     let mut times = Vec::new();
     // The first pass is a warm-up, not timed: it fills the per-process caches (the
     // generated tooth profiles) that every later case of the sweep finds filled.
@@ -277,17 +324,17 @@ fn dry_run(
         long,
         times.iter().sum::<f64>()
     );
-    match (mem0, memory()) {
-        (Some((_, rss0)), Some((hwm1, _))) => {
-            let per = hwm1.saturating_sub(rss0) as f64 / cfgs.len() as f64;
-            println!(
-                "  memory: about {:.0} MiB ({:.1} MiB per case in flight × {batch} + {:.0} MiB for the process)",
-                (rss0 as f64 + per * batch as f64) / 1048576.0,
-                per / 1048576.0,
-                rss0 as f64 / 1048576.0
-            );
-        }
-        _ => println!("  memory: not measured (no /proc on this system)"),
+    match memory_per_case(&cfgs, backend, cores) {
+        Some(m) => println!(
+            "  memory: about {:.0} MiB at --batch-size {batch} ({:.2} MiB per case in flight × {batch} + {:.0} MiB for the process and {} concurrent set-ups; measured peaks of batches of {} and {} short cases)",
+            (m.fixed + m.per_case * batch as f64) / 1048576.0,
+            m.per_case / 1048576.0,
+            m.fixed / 1048576.0,
+            cores,
+            m.sizes[0],
+            m.sizes[1]
+        ),
+        None => println!("  memory: not measured (no /proc on this system)"),
     }
     println!("  results: about {} KiB of results.jsonl", n * 3);
     Ok(())

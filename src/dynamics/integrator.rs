@@ -161,14 +161,14 @@ impl CaseRun {
     fn new(spec: &CaseSpec, opts: &RunOptions) -> Result<Self, DynamicsError> {
         let mut model = CaseModel::new(spec)?;
         let stat = static_start(&mut model)?;
-        let sim = &model.config.simulation;
+        let sim = model.config.simulation.clone();
         let dt = model.mesh_period() / sim.steps_per_mesh_period as f64;
         let total_steps = sim.mesh_periods * sim.steps_per_mesh_period;
         let window_start = (sim.mesh_periods - sim.output_periods) * sim.steps_per_mesh_period;
         let constant = &model.forces - &model.stiffness_couplings * &stat.datum;
         let f_mesh = model.rig.teeth[0] as f64 * model.speed / (2.0 * std::f64::consts::PI);
         let cutoff = sim.modal_cutoff_hz.unwrap_or((4.0 * f_mesh).max(6000.0));
-        let sys = Reduced::new(&model, &constant, cutoff)?;
+        let mut sys = Reduced::new(&model, &constant, cutoff)?;
         let stepper = Stepper::new(&sys, dt)?;
         let n = sys.size();
         let x = sys.project(&model, &stat.x)?;
@@ -215,6 +215,9 @@ impl CaseRun {
         }
         let a = sys.mass.clone().lu().solve(&r).ok_or(DynamicsError::Singular)?;
         let ngauges = gauges.len();
+        // From here on the case steps on the reduced system alone.
+        model.release_full_matrices();
+        sys.release_basis();
         Ok(CaseRun {
             stepper,
             halved: Vec::new(),

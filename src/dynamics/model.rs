@@ -152,7 +152,28 @@ impl CaseModel {
 
     /// Number of DOFs.
     pub fn dofs(&self) -> usize {
-        self.mass.nrows()
+        self.forces.len()
+    }
+
+    /// Frees the full model's dense n × n matrices (M, K_S + K_C, K_C, C + Ω₁G here and
+    /// M, K_S, K_C, G of the rig: 8 n² × 8 bytes, ≈ 7.6 MB at n = 344) once the reduced
+    /// system is built; time stepping needs only the reduced matrices, the mesh, the
+    /// bearings and the DOF maps. The matrices are 0 × 0 afterwards (and
+    /// `rig.dof_count()` is 0); [`CaseModel::dofs`] still answers.
+    pub fn release_full_matrices(&mut self) {
+        let empty = || DMatrix::zeros(0, 0);
+        for m in [
+            &mut self.mass,
+            &mut self.stiffness,
+            &mut self.stiffness_couplings,
+            &mut self.damping,
+            &mut self.rig.mass,
+            &mut self.rig.stiffness_shafts,
+            &mut self.rig.stiffness_couplings,
+            &mut self.rig.gyroscopic,
+        ] {
+            *m = empty();
+        }
     }
 
     /// Mesh period (s).

@@ -96,7 +96,13 @@ impl Reduced {
 
     /// Size of the reduced system.
     pub fn size(&self) -> usize {
-        self.basis.ncols()
+        self.mass.nrows()
+    }
+
+    /// Frees the basis T (n × m) once the initial state is projected: time stepping
+    /// works on the reduced coordinates alone. [`Reduced::project`] needs it.
+    pub fn release_basis(&mut self) {
+        self.basis = DMatrix::zeros(0, 0);
     }
 
     /// Reduced coordinates of a full displacement x: the nonlinear DOFs exactly, the
