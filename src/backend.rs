@@ -26,7 +26,8 @@ pub struct BearingQuery {
     pub omega: f64,
     /// Film viscosity (Pa·s).
     pub mu: f64,
-    /// Also return ∂F/∂x and ∂F/∂v (four perturbed fields).
+    /// Also return ∂F/∂x and ∂F/∂v (the CPU backend: the analytic tangent on the
+    /// field's cavitated set; forward differences only with projected SOR).
     pub jacobian: bool,
 }
 
@@ -106,8 +107,9 @@ pub trait Backend: Send {
     }
 }
 
-/// A bearing slot: the solver owning the warm field and a scratch solver for the
-/// perturbed fields (so the Jacobian never disturbs the warm start).
+/// A bearing slot: the solver owning the warm field and a scratch solver for
+/// forward-difference Jacobians where the analytic tangent is not available (so they
+/// never disturb the warm start).
 #[derive(Debug, Clone)]
 struct Slot {
     base: ReynoldsSolver,
@@ -146,6 +148,11 @@ fn evaluate(slot: &mut Slot, q: &BearingQuery) -> Result<BearingAnswer, BearingE
         ..Default::default()
     };
     if q.jacobian {
+        if let Some((dfdx, dfdv)) = slot.base.tangent(q.omega, q.mu) {
+            a.dfdx = dfdx;
+            a.dfdv = dfdv;
+            return Ok(a);
+        }
         let c = slot.base.bearing().clearance;
         let hx = PERTURBATION * c;
         let hv = PERTURBATION * c * q.omega.abs().max(1.0);

@@ -583,3 +583,63 @@ fn thermal_runaway_is_a_typed_error() {
         other => panic!("expected a thermal runaway, got {other:?}"),
     }
 }
+
+#[test]
+fn analytic_tangent_matches_central_differences() {
+    // ReynoldsSolver::tangent (∂P/∂q on the converged cavitated set, one four-column
+    // Thomas solve) against central differences of the force itself, paper bearings,
+    // ε 0.3–0.8 at several attitudes, with squeeze. Reference: central differences at
+    // h = 1e-6 c in position and 1e-6 c·ω in velocity; their truncation error is
+    // O(h²) ≈ 1e-12 relative and the force is piecewise smooth (the cavitated set
+    // changes only at isolated positions), so the two must agree to 1e-6 of the
+    // largest entry (round-off of the differences: 1e-16 / 1e-6 = 1e-10 relative).
+    let mut bad = Vec::new();
+    for pinion in [true, false] {
+        let b = paper_bearing(pinion);
+        let c = b.clearance;
+        let mut s = ReynoldsSolver::with_defaults(b.clone()).unwrap();
+        let mut fd = ReynoldsSolver::with_defaults(b).unwrap();
+        for (eps, ang, sq) in [(0.3, -1.2, 0.0), (0.6, -1.6, 0.05), (0.8, -2.0, -0.1), (0.5, 0.4, 0.2)] {
+            let pos = [eps * c * f64::cos(ang), eps * c * f64::sin(ang)];
+            let vel = [sq * c * OMEGA, -0.5 * sq * c * OMEGA];
+            s.force(pos, vel, OMEGA, MU).unwrap();
+            let (dfdx, dfdv) = s.tangent(OMEGA, MU).expect("active-set solver");
+            let (hx, hv) = (1e-6 * c, 1e-6 * c * OMEGA);
+            let mut num = ([[0.0; 2]; 2], [[0.0; 2]; 2]);
+            for j in 0..2 {
+                let (mut pp, mut pm, mut vp, mut vm) = (pos, pos, vel, vel);
+                pp[j] += hx;
+                pm[j] -= hx;
+                vp[j] += hv;
+                vm[j] -= hv;
+                let (fp, fm) = (
+                    fd.force(pp, vel, OMEGA, MU).unwrap(),
+                    fd.force(pm, vel, OMEGA, MU).unwrap(),
+                );
+                let (gp, gm) = (
+                    fd.force(pos, vp, OMEGA, MU).unwrap(),
+                    fd.force(pos, vm, OMEGA, MU).unwrap(),
+                );
+                for i in 0..2 {
+                    num.0[i][j] = (fp.force[i] - fm.force[i]) / (2.0 * hx);
+                    num.1[i][j] = (gp.force[i] - gm.force[i]) / (2.0 * hv);
+                }
+            }
+            for (name, a, n) in [("dF/dx", dfdx, num.0), ("dF/dv", dfdv, num.1)] {
+                let scale = n.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
+                for i in 0..2 {
+                    for j in 0..2 {
+                        let e = (a[i][j] - n[i][j]).abs() / scale;
+                        if e > 1e-6 {
+                            bad.push((
+                                e,
+                                format!("pinion {pinion} eps {eps} {name}[{i}][{j}]: {} vs {}", a[i][j], n[i][j]),
+                            ));
+                        }
+                    }
+                }
+            }
+        }
+    }
+    report("analytic tangent", bad);
+}

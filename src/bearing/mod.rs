@@ -27,7 +27,7 @@ pub use equilibrium::{
 };
 pub use error::BearingError;
 pub use lubricant::{Lubricant, OIL_EXPANSION_PER_K};
-pub use reynolds::{BearingSolution, Method, ReynoldsSolver, DEFAULT_NODES};
+pub use reynolds::{BearingSolution, ForceTangent, Method, ReynoldsSolver, DEFAULT_NODES};
 pub use thermal::{heat_balance, thermal_equilibrium, thermal_loop, HeatBalance, ThermalEquilibrium, ThermalOptions};
 
 use crate::config::{ConfigError, JournalBearingConfig};

@@ -156,7 +156,12 @@ pub struct ReynoldsSolver {
     rhs: Vec<f64>,
     cp: Vec<f64>,
     dp: Vec<f64>,
+    /// Tangent right-hand sides and solutions, ∂P/∂(X, Y, Vx, Vy) per free node.
+    tan: Vec<[f64; 4]>,
 }
+
+/// ∂F/∂x (N/m) and ∂F/∂v (N·s/m) of one bearing, `[i][j]` = ∂F_i/∂q_j.
+pub type ForceTangent = ([[f64; 2]; 2], [[f64; 2]; 2]);
 
 impl ReynoldsSolver {
     /// A solver for `bearing` on `nodes` circumferential nodes (≥ 8; the groove takes
@@ -203,6 +208,7 @@ impl ReynoldsSolver {
             rhs: vec![0.0; m],
             cp: vec![0.0; m],
             dp: vec![0.0; m],
+            tan: vec![[0.0; 4]; m],
         })
     }
 
@@ -419,6 +425,92 @@ impl ReynoldsSolver {
             iterations: max_it,
             change: flips as f64,
         })
+    }
+
+    /// Tangent of the force of the last [`ReynoldsSolver::force`] call (same `omega`,
+    /// `mu`) with respect to the journal position and velocity, on its cavitated set
+    /// held fixed: ∂F/∂x (N/m) and ∂F/∂v (N·s/m). With the free rows A(X, Y) P =
+    /// r(X, Y, Vx, Vy) of the converged active set, ∂P/∂q = A⁻¹ (∂r/∂q − (∂A/∂q) P) for
+    /// q = X, Y, Vx, Vy (cavitated nodes stay at 0): one Thomas factorisation with four
+    /// right-hand sides, ≈ 60 flops per free node, against four extra field solves of a
+    /// forward difference. Exact where the cavitated set does not change under a small
+    /// move (everywhere but on a measure-zero set of positions). Active-set method only
+    /// (`None` with projected SOR, whose cavitated set is not kept). No allocation.
+    pub fn tangent(&mut self, omega: f64, mu: f64) -> Option<ForceTangent> {
+        if self.method != Method::ActiveSet {
+            return None;
+        }
+        let m = self.di.len();
+        let off = self.g + 1;
+        let dt = self.dtheta;
+        let k8 = 8.0 / (15.0 * dt * dt);
+        let ps = self.bearing.supply_pressure / self.pressure_scale(mu);
+        for kk in 0..m {
+            let i = off + kk;
+            let (l, d, u, r) = if self.active[kk] {
+                (0.0, 1.0, 0.0, [0.0; 4])
+            } else {
+                let (hl, hr, hi) = (self.hm[i - 1], self.hm[i], self.h[i]);
+                // H = 1 − X cos θ − Y sin θ: ∂H/∂X = −cos θ, ∂H/∂Y = −sin θ.
+                let dhl = [-self.cos_m[i - 1], -self.sin_m[i - 1]];
+                let dhr = [-self.cos_m[i], -self.sin_m[i]];
+                let dhi = [-self.cos_n[i], -self.sin_n[i]];
+                let pl = if kk > 0 { self.p[i - 1] } else { 0.0 };
+                let pr = if kk + 1 < m { self.p[i + 1] } else { 0.0 };
+                let mut r = [0.0; 4];
+                for q in 0..2 {
+                    let da = 3.0 * k8 * hl * hl * dhl[q];
+                    let db = 3.0 * k8 * hr * hr * dhr[q];
+                    let dd = da + db + 3.0 * self.beta * hi * hi * dhi[q];
+                    let mut dr = -(2.0 / 3.0) * omega * (dhr[q] - dhl[q]) / dt;
+                    if kk == 0 {
+                        dr += da * ps;
+                    }
+                    if kk + 1 == m {
+                        dr += db * ps;
+                    }
+                    r[q] = dr - (dd * self.p[i] - da * pl - db * pr);
+                    // Ḣ = −Vx cos θ − Vy sin θ enters the right-hand side as −(4/3)Ḣ.
+                    r[2 + q] = -(4.0 / 3.0) * dhi[q];
+                }
+                (
+                    if kk > 0 { self.lo[kk] } else { 0.0 },
+                    self.di[kk],
+                    if kk + 1 < m { self.up[kk] } else { 0.0 },
+                    r,
+                )
+            };
+            if kk == 0 {
+                self.cp[0] = -u / d;
+                self.tan[0] = r.map(|v| v / d);
+            } else {
+                let den = d + l * self.cp[kk - 1];
+                self.cp[kk] = -u / den;
+                let prev = self.tan[kk - 1];
+                self.tan[kk] = std::array::from_fn(|q| (r[q] + l * prev[q]) / den);
+            }
+        }
+        for kk in (0..m - 1).rev() {
+            let next = self.tan[kk + 1];
+            let c = self.cp[kk];
+            for (t, nx) in self.tan[kk].iter_mut().zip(next) {
+                *t -= c * nx;
+            }
+        }
+        let mut sum = [[0.0; 4]; 2];
+        for (kk, t) in self.tan.iter().enumerate() {
+            let (cs, sn) = (self.cos_n[off + kk], self.sin_n[off + kk]);
+            for (q, v) in t.iter().enumerate() {
+                sum[0][q] += v * cs;
+                sum[1][q] += v * sn;
+            }
+        }
+        // F = fscale Σ P_i (cos θ_i, sin θ_i) with X = x/c, Vx = ẋ/c.
+        let b = &self.bearing;
+        let fscale = -(2.0 * b.length / 3.0) * b.radius * self.pressure_scale(mu) * dt / b.clearance;
+        let dfdx = std::array::from_fn(|i| std::array::from_fn(|j| fscale * sum[i][j]));
+        let dfdv = std::array::from_fn(|i| std::array::from_fn(|j| fscale * sum[i][2 + j]));
+        Some((dfdx, dfdv))
     }
 
     /// Projected Gauss–Seidel/SOR (Christopherson), warm-started from the stored field.

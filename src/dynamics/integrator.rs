@@ -10,7 +10,9 @@
 //! the 20 unknowns only: r(y) = y − Eᵀ S⁻¹ b − G f(y) = 0, J = I − G ∂f/∂y, with the
 //! mesh block −K_M of the slices in compression (semi-smooth Newton: the contact set
 //! is updated at every iteration until it stops changing) and the bearing blocks
-//! ∂F/∂x + a₁ ∂F/∂v from perturbed Reynolds fields (forward differences). Per step
+//! ∂F/∂x + a₁ ∂F/∂v from the backend (the CPU backend: the analytic tangent of the
+//! field on its cavitated set, `ReynoldsSolver::tangent`; the kernels: their tangent
+//! solve). Per step
 //! the CPU does two matrix–vector products and one triangular solve of size n.
 //!
 //! Lockstep: at every Newton iteration all unconverged cases' bearings go to the
@@ -44,7 +46,7 @@ const MAX_HALVINGS: u32 = 3;
 /// Convergence: scaled correction (m; rotations × 0.1 m) below this (0.1 nm against
 /// deflections of tens of µm).
 const TOLERANCE: f64 = 1e-10;
-/// The bearings' perturbed fields are recomputed every this many Newton iterations.
+/// The bearings' Jacobians are recomputed every this many Newton iterations.
 const JACOBIAN_REFRESH: usize = 3;
 
 /// Run settings beyond the config.
@@ -338,9 +340,10 @@ impl CaseRun {
                 vel: [vel(ix), vel(iy)],
                 omega: self.model.bearing_speeds[b],
                 mu: self.stat.viscosities[b],
-                // Modified Newton on the bearings: perturbed fields at the first iteration
-                // of a step and every JACOBIAN_REFRESH iterations after (they are 4/5 of the
-                // Reynolds work); the mesh block is exact.
+                // Modified Newton on the bearings: their Jacobian at the first iteration
+                // of a step and every JACOBIAN_REFRESH iterations after (refreshing it at
+                // every iteration measured no faster: the mean stays ≈ 2 iterations per
+                // step); the mesh block is exact.
                 jacobian: self.iterations % JACOBIAN_REFRESH == 0,
             }
         })
@@ -518,10 +521,12 @@ impl CaseRun {
         }
     }
 
-    /// Peak film pressures of an evaluation, kept when the step lies in the window and
-    /// the Newton update did not fail.
+    /// Peak film pressures of the evaluation that converged the step (its journal
+    /// positions are within the Newton tolerance of the step's), kept when the step lies
+    /// in the window. Intermediate Newton iterates are not states of the run, so they
+    /// do not count.
     fn note_pressures(&mut self, answers: &[Result<BearingAnswer, BearingError>]) {
-        if self.failed.is_some() || self.step < self.window_start {
+        if self.failed.is_some() || !self.converged || self.step < self.window_start {
             return;
         }
         for (b, a) in answers.iter().enumerate() {
