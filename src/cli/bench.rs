@@ -46,6 +46,27 @@ pub struct Args {
     /// Print JSON rows.
     #[arg(long)]
     json: bool,
+    /// Instead: the figures of one paper spur case at this pinion speed (rad/s): set-up
+    /// cold and warm, stepping per case-step, the integrator's CPU share per case-step
+    /// with an instantly answering backend (run under `taskset -c 1` for one core).
+    #[arg(long)]
+    paper_case: Option<f64>,
+    /// Instead: list the adapters wgpu finds (name, driver, backend, device type,
+    /// whether it is a software adapter) and exit.
+    #[arg(long)]
+    adapters: bool,
+}
+
+/// One adapter as `--adapters` lists it.
+#[derive(Debug, serde::Serialize)]
+struct AdapterRow {
+    name: String,
+    driver: String,
+    driver_info: String,
+    backend: String,
+    device_type: String,
+    /// A CPU (software) adapter such as lavapipe: no GPU figure can come from it.
+    software: bool,
 }
 
 /// One row of the table.
@@ -62,6 +83,11 @@ pub struct Row {
     sweep_cases_per_s: f64,
     /// The same in time steps per second over all cases of the sweep.
     sweep_case_steps_per_s: f64,
+    /// GPU only (null on cpu), per submission of this batch size's measurements (ms):
+    /// packing + `write_buffer`, encode + submit + device wait, read-back.
+    upload_ms: f64,
+    dispatch_wait_ms: f64,
+    readback_ms: f64,
 }
 
 /// Runs a small design-map sweep (bearing spacing × pinion tip relief, 550 rad/s) of
@@ -177,11 +203,38 @@ fn bench_one(b: &mut dyn Backend, adapter: &str, kind: &str, n: usize, min_time:
         case_steps_per_s,
         sweep_cases_per_s: f64::NAN,
         sweep_case_steps_per_s: f64::NAN,
+        upload_ms: f64::NAN,
+        dispatch_wait_ms: f64::NAN,
+        readback_ms: f64::NAN,
     })
 }
 
 /// Runs `gearsweep bench`.
 pub fn run(a: Args) -> Result<ExitCode> {
+    if a.adapters {
+        let rows: Vec<AdapterRow> = gearsweep::gpu::adapters()
+            .into_iter()
+            .map(|i| AdapterRow {
+                software: i.device_type == wgpu::DeviceType::Cpu,
+                name: i.name,
+                driver: i.driver,
+                driver_info: i.driver_info,
+                backend: format!("{:?}", i.backend),
+                device_type: format!("{:?}", i.device_type),
+            })
+            .collect();
+        super::print_json(&rows)?;
+        return Ok(ExitCode::SUCCESS);
+    }
+    if let Some(speed) = a.paper_case {
+        let f = super::bench_case::paper_case(speed)?;
+        if a.json {
+            super::print_json(&f)?;
+        } else {
+            eprintln!("{f:#?}");
+        }
+        return Ok(ExitCode::SUCCESS);
+    }
     let kinds: Vec<&str> = match a.backend.as_str() {
         "cpu" => vec!["cpu"],
         "gpu" => vec!["gpu"],
@@ -226,6 +279,9 @@ pub fn run(a: Args) -> Result<ExitCode> {
             if let (Some(g), Some(t0)) = (gpu.as_mut(), before) {
                 let t = g.executor_mut().timings;
                 let k = (t.submissions - t0.submissions).max(1) as f64;
+                row.upload_ms = 1e3 * (t.upload_s - t0.upload_s) / k;
+                row.dispatch_wait_ms = 1e3 * (t.dispatch_s - t0.dispatch_s) / k;
+                row.readback_ms = 1e3 * (t.readback_s - t0.readback_s) / k;
                 eprintln!(
                     "gpu batch {n}: per submission upload {:.3} ms, encode+submit+wait {:.3} ms, read-back {:.3} ms ({} submissions, {} dispatches)",
                     1e3 * (t.upload_s - t0.upload_s) / k,

@@ -4,6 +4,7 @@
 mod backend;
 mod bearing;
 mod bench;
+mod bench_case;
 mod export;
 mod figures;
 mod geometry;
