@@ -231,6 +231,10 @@ pub struct BatchBackend<E: KernelExecutor> {
     last_error: Option<String>,
     reynolds_kept: Vec<crate::kernels::reynolds::ReynoldsOut>,
     refs: Vec<Vec12>,
+    /// Per slot, the number of the last call that queried it (duplicate check).
+    slot_call: Vec<u64>,
+    /// Calls of [`Backend::evaluate`] so far.
+    calls: u64,
 }
 
 /// The GPU backend.
@@ -251,6 +255,8 @@ impl<E: KernelExecutor> BatchBackend<E> {
             last_error: None,
             reynolds_kept: Vec::new(),
             refs: Vec::new(),
+            slot_call: Vec::new(),
+            calls: 0,
         }
     }
 
@@ -398,6 +404,8 @@ impl<E: KernelExecutor> Backend for BatchBackend<E> {
         self.batch.queries.clear();
         self.rates.clear();
         self.index.clear();
+        self.calls += 1;
+        self.slot_call.resize(self.bearings.len(), 0);
         for (i, (s, q)) in slots.iter().zip(queries).enumerate() {
             let Some(b) = self.bearings.get(*s) else {
                 out[i] = Err(BearingError::Backend {
@@ -407,6 +415,16 @@ impl<E: KernelExecutor> Backend for BatchBackend<E> {
                 });
                 continue;
             };
+            if self.slot_call[*s] == self.calls {
+                // Two queries of one slot would race on its warm field on the device.
+                out[i] = Err(BearingError::Backend {
+                    bearing: b.name.clone(),
+                    backend: self.exec.name(),
+                    message: format!("bearing slot {s} queried twice in one submission"),
+                });
+                continue;
+            }
+            self.slot_call[*s] = self.calls;
             match reynolds_kernel::prepare(b, *s as u32, q) {
                 Ok((kq, rate)) => {
                     self.batch.queries.push(kq);

@@ -855,3 +855,26 @@ fn whole_run_specs() -> Vec<gearsweep::dynamics::CaseSpec> {
     }
     specs
 }
+
+#[test]
+fn a_slot_queried_twice_in_one_submission_is_refused() {
+    // Two queries of one slot in one submission would race on its warm field on a
+    // device: the batch backends answer the second with an error naming the slot and
+    // answer the others normally; the next call may query the slot again.
+    let mut tb = TwinBackend::new();
+    let mut rng = Rng::new("a_slot_queried_twice_in_one_submission_is_refused");
+    let bearings: Vec<Bearing> = (0..3).map(|i| random_bearing(&mut rng, i)).collect();
+    tb.set_bearings(&bearings).expect("twin slots");
+    let slots = [0usize, 1, 0, 2];
+    let queries: Vec<BearingQuery> = slots
+        .iter()
+        .map(|&s| random_query(&mut rng, &bearings[s], s, false))
+        .collect();
+    let mut out: Vec<_> = (0..slots.len()).map(|_| Ok(Default::default())).collect();
+    tb.evaluate(&slots, &queries, &mut out, &[], &mut []);
+    assert!(out[0].is_ok() && out[1].is_ok() && out[3].is_ok());
+    let e = out[2].as_ref().expect_err("duplicate slot").to_string();
+    assert!(e.contains("slot 0") && e.contains("twice"), "{e}");
+    tb.evaluate(&slots[2..3], &queries[2..3], &mut out[..1], &[], &mut []);
+    assert!(out[0].is_ok(), "a later call queries the slot again");
+}
