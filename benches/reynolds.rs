@@ -34,6 +34,17 @@ fn bench(c: &mut Criterion) {
             black_box(s.force(black_box(pos), [1e-4, -2e-4], omega, mu).unwrap())
         })
     });
+    // Analytic tangent on the converged cavitated set (what a bearing Jacobian costs on
+    // the CPU backend), after the same warm solve.
+    g.bench_function(format!("warm_solve_and_tangent_N{DEFAULT_NODES}"), |b| {
+        b.iter(|| {
+            k += 1;
+            let d = if k % 2 == 0 { 1e-4 * cl } else { -1e-4 * cl };
+            let pos = [base[0] + d, base[1] - d];
+            black_box(s.force(black_box(pos), [1e-4, -2e-4], omega, mu).unwrap());
+            black_box(s.tangent(omega, mu).unwrap())
+        })
+    });
     let opts = EquilibriumOptions::default();
     g.bench_function(format!("cold_equilibrium_N{DEFAULT_NODES}"), |b| {
         b.iter(|| {
