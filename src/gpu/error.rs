@@ -61,6 +61,14 @@ pub enum GpuError {
         /// wgpu's message.
         message: String,
     },
+    /// The device did not finish a submission within the timeout (hung or lost).
+    #[error("the GPU did not finish `{what}` within {seconds} s (device hung or lost)")]
+    DeviceTimeout {
+        /// Which read-back waited.
+        what: &'static str,
+        /// The timeout (s).
+        seconds: f64,
+    },
     /// A query names a slot that was not declared.
     #[error("query {query} names bearing slot {slot}, but only {slots} slots are declared")]
     BadSlot {

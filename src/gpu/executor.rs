@@ -514,7 +514,14 @@ impl KernelExecutor for GpuKernels {
     }
 }
 
-/// Maps the first `bytes` of each staging buffer and waits (poll) until all are ready.
+/// Longest wait for the device to finish a submission: a hung or lost device becomes a
+/// [`GpuError::DeviceTimeout`] (the cases of the batch fail with it, the sweep goes on)
+/// instead of hanging the process. Far above a real submission (milliseconds on a GPU;
+/// the largest lavapipe batch measured, 65 536 cases on 2 CPU cores, took 21 s).
+pub const DEVICE_TIMEOUT: std::time::Duration = std::time::Duration::from_secs(120);
+
+/// Maps the first `bytes` of each staging buffer and waits (poll) until all are ready,
+/// at most [`DEVICE_TIMEOUT`].
 fn map_wait(ctx: &GpuContext, bufs: &[(&wgpu::Buffer, u64)], what: &'static str) -> Result<(), GpuError> {
     let (tx, rx) = std::sync::mpsc::channel();
     let mut pending = 0;
@@ -529,10 +536,19 @@ fn map_wait(ctx: &GpuContext, bufs: &[(&wgpu::Buffer, u64)], what: &'static str)
         pending += 1;
     }
     ctx.device
-        .poll(wgpu::PollType::wait_indefinitely())
-        .map_err(|e| GpuError::Readback {
-            what,
-            message: e.to_string(),
+        .poll(wgpu::PollType::Wait {
+            submission_index: None,
+            timeout: Some(DEVICE_TIMEOUT),
+        })
+        .map_err(|e| match e {
+            wgpu::PollError::Timeout => GpuError::DeviceTimeout {
+                what,
+                seconds: DEVICE_TIMEOUT.as_secs_f64(),
+            },
+            e => GpuError::Readback {
+                what,
+                message: e.to_string(),
+            },
         })?;
     for _ in 0..pending {
         match rx.recv() {
