@@ -26,7 +26,8 @@ pub struct BearingQuery {
     pub omega: f64,
     /// Film viscosity (Pa·s).
     pub mu: f64,
-    /// Also return ∂F/∂x and ∂F/∂v (four perturbed fields).
+    /// Also return ∂F/∂x and ∂F/∂v (the CPU backend: the analytic tangent on the
+    /// field's cavitated set; forward differences only with projected SOR).
     pub jacobian: bool,
 }
 
@@ -106,8 +107,9 @@ pub trait Backend: Send {
     }
 }
 
-/// A bearing slot: the solver owning the warm field and a scratch solver for the
-/// perturbed fields (so the Jacobian never disturbs the warm start).
+/// A bearing slot: the solver owning the warm field and a scratch solver for
+/// forward-difference Jacobians where the analytic tangent is not available (so they
+/// never disturb the warm start).
 #[derive(Debug, Clone)]
 struct Slot {
     base: ReynoldsSolver,
@@ -146,6 +148,11 @@ fn evaluate(slot: &mut Slot, q: &BearingQuery) -> Result<BearingAnswer, BearingE
         ..Default::default()
     };
     if q.jacobian {
+        if let Some((dfdx, dfdv)) = slot.base.tangent(q.omega, q.mu) {
+            a.dfdx = dfdx;
+            a.dfdv = dfdv;
+            return Ok(a);
+        }
         let c = slot.base.bearing().clearance;
         let hx = PERTURBATION * c;
         let hv = PERTURBATION * c * q.omega.abs().max(1.0);
@@ -224,6 +231,10 @@ pub struct BatchBackend<E: KernelExecutor> {
     last_error: Option<String>,
     reynolds_kept: Vec<crate::kernels::reynolds::ReynoldsOut>,
     refs: Vec<Vec12>,
+    /// Per slot, the number of the last call that queried it (duplicate check).
+    slot_call: Vec<u64>,
+    /// Calls of [`Backend::evaluate`] so far.
+    calls: u64,
 }
 
 /// The GPU backend.
@@ -244,6 +255,8 @@ impl<E: KernelExecutor> BatchBackend<E> {
             last_error: None,
             reynolds_kept: Vec::new(),
             refs: Vec::new(),
+            slot_call: Vec::new(),
+            calls: 0,
         }
     }
 
@@ -391,6 +404,8 @@ impl<E: KernelExecutor> Backend for BatchBackend<E> {
         self.batch.queries.clear();
         self.rates.clear();
         self.index.clear();
+        self.calls += 1;
+        self.slot_call.resize(self.bearings.len(), 0);
         for (i, (s, q)) in slots.iter().zip(queries).enumerate() {
             let Some(b) = self.bearings.get(*s) else {
                 out[i] = Err(BearingError::Backend {
@@ -400,6 +415,16 @@ impl<E: KernelExecutor> Backend for BatchBackend<E> {
                 });
                 continue;
             };
+            if self.slot_call[*s] == self.calls {
+                // Two queries of one slot would race on its warm field on the device.
+                out[i] = Err(BearingError::Backend {
+                    bearing: b.name.clone(),
+                    backend: self.exec.name(),
+                    message: format!("bearing slot {s} queried twice in one submission"),
+                });
+                continue;
+            }
+            self.slot_call[*s] = self.calls;
             match reynolds_kernel::prepare(b, *s as u32, q) {
                 Ok((kq, rate)) => {
                     self.batch.queries.push(kq);

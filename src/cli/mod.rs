@@ -4,6 +4,7 @@
 mod backend;
 mod bearing;
 mod bench;
+mod bench_case;
 mod calibrate;
 mod export;
 mod figures;
