@@ -18,6 +18,21 @@ pub struct FigureContext {
     pub mesh_periods: (usize, usize),
     /// Backend name.
     pub backend: String,
+    /// Values the paper states for this figure, drawn over the simulated curves.
+    pub paper_marks: Vec<PaperMark>,
+}
+
+/// A value the paper states for a dynamic-coefficient figure: a critical speed with its
+/// amplitude (drawn as a diamond), or a speed the critical speed lies above (a vertical
+/// line over the curves' range).
+#[derive(Debug, Clone)]
+pub struct PaperMark {
+    /// Legend text, naming the paper's figure and its statement.
+    pub label: String,
+    /// The stated speed (rad/s).
+    pub speed_rad_s: f64,
+    /// The stated dynamic coefficient; `None`: a bound on the speed only.
+    pub dynamic_coefficient: Option<f64>,
 }
 
 /// Writes dynamic_coefficient, journal_loci and bearing_temperatures (.png, .svg) into `dir`.
@@ -44,7 +59,7 @@ pub fn speed_sweep_figures(
         .flat_map(|r| r.warnings.iter())
         .find_map(|w| w.split_once("null dynamic coefficients: ").map(|(_, r)| r.to_string()))
         .unwrap_or_else(|| "no successful case".into());
-    let dc = Panel {
+    let mut dc = Panel {
         title: format!(
             "{name}: dynamic coefficient, E_p = {spacing_mm} mm, C_r = {} N·m",
             ok.first().map_or(0.0, |r| r.torque_n_m)
@@ -63,6 +78,9 @@ pub fn speed_sweep_figures(
         no_data: null_note.clone(),
         ..Default::default()
     };
+    if !dc.series.is_empty() {
+        add_paper_marks(&mut dc, &ctx.paper_marks);
+    }
     let dc_caption = vec![
         "R = σ_N / σ_REF at each root gauge (paper eqs. 3–4): σ_N the dynamic root stress; σ_REF the root stress of the total static".to_string(),
         "load C_m/(R_b1 cos β_b) (C_m the pinion torque) spread over the face width at the pitch circle (src/gear/root_stress.rs).".to_string(),
@@ -149,4 +167,37 @@ pub fn speed_sweep_figures(
     )
     .map_err(|e| anyhow!(e))?;
     Ok(())
+}
+
+/// Appends the paper's stated values to a dynamic-coefficient panel, scaled to its data:
+/// diamonds of 1.2% of the speed span and 3% of the coefficient span, vertical lines over
+/// the coefficient span.
+fn add_paper_marks(panel: &mut Panel, marks: &[PaperMark]) {
+    let pts = panel
+        .series
+        .iter()
+        .flat_map(|s| s.points.iter())
+        .filter(|p| p.0.is_finite() && p.1.is_finite());
+    let (x0, x1, y0, y1) = pts.fold((f64::MAX, f64::MIN, f64::MAX, f64::MIN), |(a, b, c, d), p| {
+        (a.min(p.0), b.max(p.0), c.min(p.1), d.max(p.1))
+    });
+    if x0 > x1 {
+        return;
+    }
+    for m in marks {
+        let points = match m.dynamic_coefficient {
+            Some(y) => gearsweep::plot::diamond(
+                m.speed_rad_s,
+                y,
+                0.012 * (x1 - x0).max(1.0),
+                0.03 * (y1.max(y) - y0.min(y)).max(0.1),
+            ),
+            None => vec![(m.speed_rad_s, y0), (m.speed_rad_s, y1)],
+        };
+        panel.series.push(Series {
+            label: m.label.clone(),
+            points,
+            ..Default::default()
+        });
+    }
 }

@@ -95,6 +95,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
         let ctx = super::figures::FigureContext {
             mesh_periods: (cfg.simulation.mesh_periods, cfg.simulation.output_periods),
             backend: backend.name(),
+            ..Default::default()
         };
         super::figures::speed_sweep_figures(&a.out, &cfg.name, &results, spacing, &ctx)?;
     }

@@ -18,11 +18,47 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
-/// The built-in paper study: (sub-folder, spec text).
+/// The built-in paper study on the calibrated rigs (the default): (sub-folder, spec text).
+/// The rigs carry the values identified by `gearsweep calibrate` on Fig. 4 within the
+/// bounds declared in docs/paper-rig.md; the helical study is a prediction.
 const PAPER_STUDY: [(&str, &str); 2] = [
+    ("spur", include_str!("../../configs/sweeps/paper-fig4-calibrated.json")),
+    (
+        "helical",
+        include_str!("../../configs/sweeps/paper-helical-calibrated.json"),
+    ),
+];
+
+/// The same study on the table-faithful rigs (`--table-faithful`): Tables 1–3 of the
+/// paper and the documented physical choices, nothing fitted.
+const PAPER_STUDY_TABLE_FAITHFUL: [(&str, &str); 2] = [
     ("spur", include_str!("../../configs/sweeps/paper-fig4.json")),
     ("helical", include_str!("../../configs/sweeps/paper-helical.json")),
 ];
+
+/// The paper's stated values for the study's dynamic-coefficient figures, by sub-folder
+/// and bearing spacing (mm): §4 of the paper (Figs. 4 and 6).
+fn paper_marks(sub: &str, spacing_mm: f64) -> Vec<super::figures::PaperMark> {
+    let mark = |label: &str, w: f64, r: Option<f64>| super::figures::PaperMark {
+        label: label.to_string(),
+        speed_rad_s: w,
+        dynamic_coefficient: r,
+    };
+    match (sub, spacing_mm as i64) {
+        ("spur", 640) => vec![mark(
+            "paper Fig. 4a: top critical speed ≈ 550 rad/s, max ≈ 1.6",
+            550.0,
+            Some(1.6),
+        )],
+        ("spur", 320) => vec![mark("paper Fig. 4b: top critical speed above 600 rad/s", 600.0, None)],
+        ("helical", 640) => vec![mark(
+            "paper Fig. 6: main critical speed ≈ 540 rad/s (PA2), max ≈ 1.3",
+            540.0,
+            Some(1.3),
+        )],
+        _ => Vec::new(),
+    }
+}
 
 /// Arguments of `gearsweep sweep`.
 #[derive(Debug, clap::Args)]
@@ -70,6 +106,11 @@ pub struct Args {
     /// No figures (paper study).
     #[arg(long)]
     no_plots: bool,
+    /// Without SPEC: the paper study on the table-faithful rigs (configs/paper-spur.json,
+    /// configs/paper-helical.json: nothing fitted) instead of the calibrated ones, into
+    /// `gearsweep-out/table-faithful/` by default.
+    #[arg(long, conflicts_with = "spec")]
+    table_faithful: bool,
 }
 
 /// Runs `gearsweep sweep`.
@@ -104,8 +145,15 @@ pub fn run(a: Args) -> Result<ExitCode> {
             studies.push((out, sweep));
         }
         None => {
-            let root = a.out.clone().unwrap_or_else(|| PathBuf::from("gearsweep-out"));
-            for (sub, text) in PAPER_STUDY {
+            let (study, default_root) = match a.table_faithful {
+                false => (PAPER_STUDY, PathBuf::from("gearsweep-out")),
+                true => (
+                    PAPER_STUDY_TABLE_FAITHFUL,
+                    Path::new("gearsweep-out").join("table-faithful"),
+                ),
+            };
+            let root = a.out.clone().unwrap_or(default_root);
+            for (sub, text) in study {
                 let sweep = load(text, Path::new("."), a.mesh_periods).context("built-in paper study")?;
                 studies.push((root.join(sub), sweep));
             }
@@ -168,7 +216,8 @@ pub fn run(a: Args) -> Result<ExitCode> {
         }
         any_failed |= s.failed_total > 0;
         if a.spec.is_none() && !a.no_plots && shard.is_none() {
-            paper_figures(out)?;
+            let sub = out.file_name().and_then(|n| n.to_str()).unwrap_or("");
+            paper_figures(out, sub)?;
             if !a.quiet {
                 eprintln!("  figures in {}", out.join("figures-E*").display());
             }
@@ -451,8 +500,9 @@ fn case_result(o: &Value) -> Option<CaseResult> {
     })
 }
 
-/// The paper's figures per bearing spacing of a paper-study directory: `DIR/figures-E<mm>/`.
-fn paper_figures(dir: &Path) -> Result<()> {
+/// The paper's figures per bearing spacing of a paper-study directory: `DIR/figures-E<mm>/`,
+/// with the paper's stated values of sub-study `sub` ("spur", "helical") marked.
+fn paper_figures(dir: &Path, sub: &str) -> Result<()> {
     let (m, lines) = gearsweep::sweep::export::load_lines(dir)?;
     let mut by_spacing: Vec<(f64, Vec<CaseResult>)> = Vec::new();
     for l in &lines {
@@ -470,6 +520,7 @@ fn paper_figures(dir: &Path) -> Result<()> {
         let ctx = super::figures::FigureContext {
             mesh_periods: (base.simulation.mesh_periods, base.simulation.output_periods),
             backend: m.backend.clone(),
+            paper_marks: paper_marks(sub, spacing),
         };
         super::figures::speed_sweep_figures(&fig, &m.spec.name, &results, spacing, &ctx)
             .map_err(|e| anyhow!("{}: {e}", fig.display()))?;
