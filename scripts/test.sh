@@ -21,3 +21,16 @@ fi
 
 echo "== cargo test --release"
 cargo test --release "$@"
+
+# ---- cluster (issue 16): the documented Slurm array and merge job on a real
+# single-node slurmctld/slurmd (requeue, cancel + resubmit, dependent merge), and
+# the documented Kubernetes Indexed Job against the Kubernetes schema. ~1 min on
+# 2 cores after the package install; they need target/release/gearsweep (built above).
+# Only for the whole suite (not when test.sh is given a cargo test filter).
+if [ $# -eq 0 ]; then
+  echo "== scripts/slurm-e2e.sh"
+  GEARSWEEP_REQUIRE_SLURM=$([ "${CI:-}" = true ] && echo 1 || echo 0) scripts/slurm-e2e.sh
+  echo "== scripts/k8s-validate.sh"
+  scripts/k8s-validate.sh
+fi
+# ---- end cluster
