@@ -51,6 +51,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
         backend.as_mut(),
         &RunOptions {
             history: a.history.is_some(),
+            ..RunOptions::default()
         },
     );
     if let Some(path) = &a.history {

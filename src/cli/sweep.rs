@@ -57,6 +57,14 @@ pub struct Args {
     /// part of the spec, so of its hash.
     #[arg(long)]
     mesh_periods: Option<usize>,
+    /// With --resume: rerun the cases recorded as failed for a reason of the case too
+    /// (infrastructure failures, such as a lost GPU, are rerun by every resume).
+    #[arg(long)]
+    retry_failed: bool,
+    /// Wall-time limit of one case (s): a case still running after this long is
+    /// recorded as failed with the reason, and the sweep goes on.
+    #[arg(long)]
+    case_timeout_s: Option<f64>,
     /// No progress output.
     #[arg(long)]
     quiet: bool,
@@ -71,6 +79,12 @@ pub struct Args {
 /// Runs `gearsweep sweep`.
 pub fn run(a: Args) -> Result<ExitCode> {
     let backend: BackendChoice = a.backend.parse()?;
+    if let Some(t) = a.case_timeout_s.filter(|t| !(t.is_finite() && *t > 0.0)) {
+        anyhow::bail!("--case-timeout-s = {t}: must be a positive number of seconds");
+    }
+    if a.retry_failed && !a.resume {
+        anyhow::bail!("--retry-failed reruns failed cases of an existing directory: pass --resume too");
+    }
     let shard = match &a.shard {
         Some(s) => Some(Shard::parse(s)?),
         None => Shard::from_slurm(|k| std::env::var(k).ok())?,
@@ -121,6 +135,8 @@ pub fn run(a: Args) -> Result<ExitCode> {
             resume: a.resume,
             batch_size: a.batch_size.unwrap_or_else(|| default_batch_size(sweep)),
             backend,
+            retry_failed: a.retry_failed,
+            case_timeout_s: a.case_timeout_s,
         };
         if !a.quiet {
             eprintln!(
@@ -136,6 +152,15 @@ pub fn run(a: Args) -> Result<ExitCode> {
         if !a.quiet {
             if s.dropped_torn_line {
                 eprintln!("  dropped a torn last line (the previous run was killed mid-write)");
+            }
+            if s.retried > 0 {
+                eprintln!("  reran {} cases that had failed before", s.retried);
+            }
+            if s.rerun_on_cpu > 0 {
+                eprintln!(
+                    "  {} cases were rerun on the CPU after the backend failed",
+                    s.rerun_on_cpu
+                );
             }
             eprintln!(
                 "  {} cases: {} run now, {} already done; {} failed in total; {:.1} s on {}",
@@ -352,6 +377,7 @@ fn case_result(o: &Value) -> Option<CaseResult> {
         steps: o["steps"].as_u64().unwrap_or(0) as usize,
         wall_time_s: f(&o["wall_time_s"]),
         status: o["status"].as_str().unwrap_or("").to_string(),
+        infrastructure_failure: false,
         warnings: o["warnings"]
             .as_array()
             .map(|w| w.iter().filter_map(|x| x.as_str().map(String::from)).collect())

@@ -51,6 +51,9 @@ const JACOBIAN_REFRESH: usize = 3;
 pub struct RunOptions {
     /// Record a time history of the output window.
     pub history: bool,
+    /// Wall-time limit of one case (s): a case still running after this long fails
+    /// with [`DynamicsError::CaseTimeout`] (checked once per time step).
+    pub case_timeout_s: Option<f64>,
 }
 
 /// The Newmark constants and factorisation for one step size.
@@ -650,6 +653,7 @@ impl CaseRun {
             wall_time_s: wall,
             status: "ok".into(),
             warnings: self.warnings(),
+            infrastructure_failure: false,
         }
     }
 }
@@ -698,6 +702,7 @@ fn failed_result(spec: &CaseSpec, e: &DynamicsError, wall: f64) -> CaseResult {
         wall_time_s: wall,
         status: format!("failed: {e}"),
         warnings: Vec::new(),
+        infrastructure_failure: e.is_infrastructure(),
     }
 }
 
@@ -747,6 +752,11 @@ pub fn run_batch(
 
     let total = runs.iter().flatten().map(|c| c.total_steps).max().unwrap_or(0);
     for _ in 0..total {
+        if let Some(limit_s) = opts.case_timeout_s {
+            if t0.elapsed().as_secs_f64() > limit_s {
+                time_out(&mut runs, &mut errors, limit_s);
+            }
+        }
         runs.par_iter_mut()
             .flatten()
             .filter(|c| c.running())
@@ -840,6 +850,20 @@ pub fn run_batch(
             (None, None) => unreachable!("each case is a run or an error"),
         })
         .collect()
+}
+
+/// Fails every case of the batch still running with [`DynamicsError::CaseTimeout`].
+fn time_out(runs: &mut [Option<CaseRun>], errors: &mut [Option<DynamicsError>], limit_s: f64) {
+    for (r, e) in runs.iter_mut().zip(errors.iter_mut()) {
+        if let Some(c) = r.as_ref().filter(|c| c.running()) {
+            *e = Some(DynamicsError::CaseTimeout {
+                limit_s,
+                step: c.step,
+                steps: c.total_steps,
+            });
+            *r = None;
+        }
+    }
 }
 
 /// Runs one case on `backend`.

@@ -61,6 +61,27 @@ pub enum DynamicsError {
         /// Time step index.
         step: usize,
     },
+    /// The case ran longer than its wall-time limit (`--case-timeout-s`).
+    #[error("exceeded the per-case wall-time limit of {limit_s} s (--case-timeout-s) at step {step} of {steps}")]
+    CaseTimeout {
+        /// The limit (s).
+        limit_s: f64,
+        /// Time step reached.
+        step: usize,
+        /// Time steps of the case.
+        steps: usize,
+    },
+}
+
+impl DynamicsError {
+    /// Whether the machine failed rather than the case: the backend could not
+    /// evaluate (device lost, read-back failed). Such a case is worth a rerun.
+    pub fn is_infrastructure(&self) -> bool {
+        matches!(
+            self,
+            DynamicsError::Bearing(crate::bearing::BearingError::Backend { .. })
+        )
+    }
 }
 
 impl From<crate::shaft::ShaftError> for DynamicsError {

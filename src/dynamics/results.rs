@@ -34,6 +34,10 @@ pub struct BearingResult {
 /// One case's results.
 #[derive(Debug, Clone, Serialize, PartialEq)]
 pub struct CaseResult {
+    /// Whether the case failed because the backend did (device lost, …), not the
+    /// physics ([`super::DynamicsError::is_infrastructure`]); not part of the JSON.
+    #[serde(skip)]
+    pub infrastructure_failure: bool,
     /// Pinion speed (rad/s).
     pub speed_rad_s: f64,
     /// Brake torque (N·m).

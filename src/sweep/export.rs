@@ -52,31 +52,38 @@ pub fn load_lines(dir: &Path) -> Result<(Manifest, Vec<Value>), SweepError> {
     Ok((m, lines))
 }
 
-/// Writes the CSV of `dir` to `out`; returns the number of rows.
+/// Writes the CSV of `dir` to `out`; returns the number of rows. Streams: a first
+/// pass over `results.jsonl` finds the columns and where each case's line is, a
+/// second writes the rows in case order reading each line by its byte range, so
+/// memory holds the column names and 16 bytes per case, not the records.
 pub fn export_csv(dir: &Path, out: &Path) -> Result<usize, SweepError> {
-    let (_, lines) = load_lines(dir)?;
+    use std::os::unix::fs::FileExt;
+    Manifest::read(dir)?;
+    let path = dir.join(RESULTS);
     let mut input_cols: Vec<String> = Vec::new();
     let mut output_cols: Vec<String> = Vec::new();
-    let mut rows = Vec::with_capacity(lines.len());
-    for l in &lines {
-        let mut ins = Vec::new();
-        flatten_numbers("", &l["inputs"], &mut ins);
-        let mut outs = Vec::new();
-        if !l["outputs"].is_null() {
-            flatten_numbers("", &l["outputs"], &mut outs);
-        }
-        for (k, _) in &ins {
-            if !input_cols.contains(k) {
-                input_cols.push(k.clone());
+    let mut known: std::collections::HashSet<String> = std::collections::HashSet::new();
+    let mut locs: Vec<(u64, u64, usize)> = Vec::new();
+    let add = |cols: &mut Vec<String>,
+               known: &mut std::collections::HashSet<String>,
+               pairs: &[(String, Option<f64>)],
+               tag: char| {
+        for (k, _) in pairs {
+            if known.insert(format!("{tag}{k}")) {
+                cols.push(k.clone());
             }
         }
-        for (k, _) in &outs {
-            if !output_cols.contains(k) {
-                output_cols.push(k.clone());
-            }
-        }
-        rows.push((ins, outs));
-    }
+    };
+    super::records::scan(&path, |l| {
+        let (ins, outs) = row_pairs(&l.value);
+        add(&mut input_cols, &mut known, &ins, 'i');
+        add(&mut output_cols, &mut known, &outs, 'o');
+        locs.push((l.value["index"].as_u64().unwrap_or(u64::MAX), l.offset, l.len));
+        Ok(())
+    })?;
+    locs.sort_by_key(|l| l.0);
+    locs.dedup_by_key(|l| l.0);
+    let src = std::fs::File::open(&path).map_err(|e| SweepError::io(&path, e))?;
     let mut f = std::io::BufWriter::new(std::fs::File::create(out).map_err(|e| SweepError::io(out, e))?);
     let mut head = vec!["case_id".to_string(), "index".to_string()];
     head.extend(input_cols.iter().cloned());
@@ -84,23 +91,41 @@ pub fn export_csv(dir: &Path, out: &Path) -> Result<usize, SweepError> {
     head.extend(output_cols.iter().cloned());
     let io = |e| SweepError::io(out, e);
     writeln!(f, "{}", head.iter().map(|h| csv_text(h)).collect::<Vec<_>>().join(",")).map_err(io)?;
-    let cell = |pairs: &[(String, Option<f64>)], k: &str| {
-        pairs
-            .iter()
-            .find(|(c, _)| c == k)
-            .and_then(|(_, v)| *v)
-            .map_or(String::new(), |v| v.to_string())
+    let cell = |pairs: &std::collections::HashMap<String, Option<f64>>, k: &str| {
+        pairs.get(k).copied().flatten().map_or(String::new(), |v| v.to_string())
     };
-    for (l, (ins, outs)) in lines.iter().zip(&rows) {
+    let mut buf = Vec::new();
+    for &(_, offset, len) in &locs {
+        buf.resize(len, 0);
+        src.read_exact_at(&mut buf, offset)
+            .map_err(|e| SweepError::io(&path, e))?;
+        let l: Value = serde_json::from_slice(&buf)
+            .map_err(|e| SweepError::dir(&path, format!("changed while exporting: {e}")))?;
+        let (ins, outs) = row_pairs(&l);
+        let (ins, outs): (std::collections::HashMap<_, _>, std::collections::HashMap<_, _>) =
+            (ins.into_iter().collect(), outs.into_iter().collect());
         let mut row = vec![csv_text(l["case_id"].as_str().unwrap_or("")), l["index"].to_string()];
-        row.extend(input_cols.iter().map(|k| cell(ins, k)));
+        row.extend(input_cols.iter().map(|k| cell(&ins, k)));
         row.push(csv_text(l["status"].as_str().unwrap_or("")));
         row.push(csv_text(l["failure_reason"].as_str().unwrap_or("")));
         row.push(csv_text(l["backend"].as_str().unwrap_or("")));
         row.push(l["wall_time_s"].as_f64().map_or(String::new(), |v| v.to_string()));
-        row.extend(output_cols.iter().map(|k| cell(outs, k)));
+        row.extend(output_cols.iter().map(|k| cell(&outs, k)));
         writeln!(f, "{}", row.join(",")).map_err(io)?;
     }
     f.flush().map_err(io)?;
-    Ok(rows.len())
+    Ok(locs.len())
+}
+
+/// The flattened numeric inputs and outputs of a record.
+type Pairs = Vec<(String, Option<f64>)>;
+
+fn row_pairs(l: &Value) -> (Pairs, Pairs) {
+    let mut ins = Vec::new();
+    flatten_numbers("", &l["inputs"], &mut ins);
+    let mut outs = Vec::new();
+    if !l["outputs"].is_null() {
+        flatten_numbers("", &l["outputs"], &mut outs);
+    }
+    (ins, outs)
 }

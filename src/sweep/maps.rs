@@ -3,7 +3,6 @@
 //! one axis (max, mean and min over the others). Axes with many distinct values
 //! (Latin hypercubes) are binned.
 
-use super::export::load_lines;
 use super::spec::lookup;
 use super::SweepError;
 use crate::plot::{register_font, write_figure, Panel, Series};
@@ -188,7 +187,7 @@ fn colour(t: f64) -> RGBColor {
 
 /// Draws the map (or line plot) of `req` from the results in `dir` to `out_stem`.png/.svg.
 pub fn plot(dir: &Path, req: &MapRequest, out_stem: &Path) -> Result<MapSummary, SweepError> {
-    let (m, lines) = load_lines(dir)?;
+    let m = super::runner::Manifest::read(dir)?;
     let sweep = m.sweep(dir)?;
     let paths = sweep.paths.clone();
     let ix = resolve_axis(&paths, "--x", &req.x)?;
@@ -207,26 +206,38 @@ pub fn plot(dir: &Path, req: &MapRequest, out_stem: &Path) -> Result<MapSummary,
         None => None,
     };
     // (x, y, value) of the ok cases with a finite output.
+    // Streamed: memory holds these points (24 bytes per case), not the records.
     let mut pts: Vec<(f64, f64, f64)> = Vec::new();
     let mut known = false;
-    for l in &lines {
+    let mut seen = vec![false; sweep.count];
+    let mut with_outputs: Option<Value> = None;
+    super::records::scan(&dir.join(super::runner::RESULTS), |line| {
+        let l = &line.value;
+        let i = l["index"].as_u64().unwrap_or(u64::MAX) as usize;
+        if i >= seen.len() || std::mem::replace(&mut seen[i], true) {
+            return Ok(());
+        }
         let out = lookup(&l["outputs"], &req.output);
         if out.is_some() {
             known = true;
         }
+        if with_outputs.is_none() && !l["outputs"].is_null() {
+            with_outputs = Some(l.clone());
+        }
         if l["status"] != "ok" {
-            continue;
+            return Ok(());
         }
         let Some(v) = out.and_then(Value::as_f64).filter(|v| v.is_finite()) else {
-            continue;
+            return Ok(());
         };
         let x = l["inputs"][&paths[ix]].as_f64().unwrap_or(f64::NAN);
         let y = iy.map_or(0.0, |iy| l["inputs"][&paths[iy]].as_f64().unwrap_or(f64::NAN));
         pts.push((x, y, v));
-    }
+        Ok(())
+    })?;
     if !known {
         let mut keys = Vec::new();
-        if let Some(l) = lines.iter().find(|l| !l["outputs"].is_null()) {
+        if let Some(l) = &with_outputs {
             let mut flat = Vec::new();
             super::export::flatten_numbers("", &l["outputs"], &mut flat);
             keys = flat

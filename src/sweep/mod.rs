@@ -7,6 +7,8 @@
 //! - [`cases`]: expansion, case ids, `path = value` onto a config;
 //! - [`runner`]: the result directory (manifest, `results.jsonl`), batches, resume;
 //! - [`shard`]: `--shard i/n`, Slurm array variables, merging shard directories;
+//! - [`records`]: streaming reads of `results.jsonl`, each line checked against the spec;
+//! - [`faults`]: injected faults for the fault tests (a panicking case, a lost device);
 //! - [`export`]: CSV from the JSON lines;
 //! - [`maps`]: heat maps over two axes and line plots over one;
 //! - [`progress`]: progress bar on a terminal, plain lines otherwise.
@@ -14,8 +16,10 @@
 pub mod cases;
 mod error;
 pub mod export;
+pub mod faults;
 pub mod maps;
 pub mod progress;
+pub mod records;
 pub mod runner;
 pub mod shard;
 pub mod spec;

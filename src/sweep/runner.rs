@@ -12,6 +12,7 @@
 
 use super::cases::{number, Case};
 use super::progress::Progress;
+use super::records::{check_record, outcome, Outcome, FAILURE_KIND};
 use super::shard::Shard;
 use super::spec::{Sweep, SweepSpec};
 use super::SweepError;
@@ -19,7 +20,7 @@ use crate::backend::{Backend, CpuBackend};
 use crate::dynamics::{run_batch, CaseResult, CaseSpec, RunOptions};
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
-use std::collections::HashSet;
+use std::collections::{HashMap, HashSet};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -154,61 +155,35 @@ impl Manifest {
 pub struct ResultsFile {
     /// Parsed lines (JSON objects), in file order.
     pub lines: Vec<Value>,
+    /// Line number (1-based) of each of `lines`.
+    pub linenos: Vec<usize>,
     /// Bytes of the file up to the end of the last good line.
     pub good_len: u64,
     /// Whether the file ended in a torn (incomplete or unparsable) last line.
     pub torn: bool,
 }
 
-/// Reads `path` (missing: empty). A torn last line is reported, not returned; a bad
-/// line before the last is an error (the file was damaged by something else).
+/// Reads `path` whole (missing: empty); see [`super::records::scan`], which streams.
+/// A torn last line is reported, not returned; a bad line before the last is an
+/// error naming its line number.
 pub fn read_results(path: &Path) -> Result<ResultsFile, SweepError> {
-    let bytes = match std::fs::read(path) {
-        Ok(b) => b,
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(ResultsFile::default()),
-        Err(e) => return Err(SweepError::io(path, e)),
-    };
     let mut out = ResultsFile::default();
-    let mut start = 0usize;
-    let mut lineno = 0usize;
-    while start < bytes.len() {
-        lineno += 1;
-        let end = bytes[start..].iter().position(|&b| b == b'\n').map(|p| start + p);
-        let Some(end) = end else {
-            out.torn = true; // no newline: cut mid-write
-            break;
-        };
-        let text = &bytes[start..end];
-        if text.iter().all(u8::is_ascii_whitespace) {
-            start = end + 1;
-            out.good_len = start as u64;
-            continue;
-        }
-        match serde_json::from_slice::<Value>(text) {
-            Ok(v) if v.get("case_id").is_some_and(Value::is_string) && v.get("index").is_some_and(Value::is_u64) => {
-                out.lines.push(v);
-                start = end + 1;
-                out.good_len = start as u64;
-            }
-            _ if end + 1 == bytes.len() => {
-                out.torn = true;
-                break;
-            }
-            _ => {
-                return Err(SweepError::Directory {
-                    dir: path.display().to_string(),
-                    problem: format!("line {lineno} is not a case record: the file is damaged"),
-                })
-            }
-        }
-    }
+    let s = super::records::scan(path, |l| {
+        out.lines.push(l.value);
+        out.linenos.push(l.lineno);
+        Ok(())
+    })?;
+    out.good_len = s.good_len;
+    out.torn = s.torn;
     Ok(out)
 }
 
 /// An exclusive advisory lock on `DIR/.lock` (flock on Unix) for the whole run, so that
 /// two processes never append to one `results.jsonl` (a requeued job while the old one
-/// still runs, a double start). The kernel releases it when the process dies, SIGKILL
-/// included, so a killed run never leaves a stale lock.
+/// still runs, a double start). The holder writes its pid into the file, so that a
+/// refused process can name it. The kernel releases the lock when the process dies,
+/// SIGKILL included, so a killed run never leaves a stale lock (the old pid left in
+/// the file means nothing then).
 #[derive(Debug)]
 pub struct DirLock {
     _file: std::fs::File,
@@ -218,9 +193,10 @@ impl DirLock {
     /// Takes the lock of `dir`, or fails at once when another process holds it.
     pub fn acquire(dir: &Path) -> Result<DirLock, SweepError> {
         let path = dir.join(".lock");
-        let file = std::fs::OpenOptions::new()
+        let mut file = std::fs::OpenOptions::new()
             .create(true)
             .truncate(false)
+            .read(true)
             .write(true)
             .open(&path)
             .map_err(|e| SweepError::io(&path, e))?;
@@ -232,14 +208,24 @@ impl DirLock {
             if rc != 0 {
                 let err = std::io::Error::last_os_error();
                 if err.raw_os_error() == Some(libc::EWOULDBLOCK) {
+                    let holder = std::fs::read_to_string(&path).unwrap_or_default();
+                    let holder = holder.trim();
                     return Err(SweepError::dir(
                         dir,
-                        "another gearsweep process is running a sweep in this directory (it holds .lock)",
+                        format!(
+                            "another gearsweep process{} is running a sweep in this directory (it holds .lock); wait for it, or stop it first",
+                            if holder.is_empty() { String::new() } else { format!(" (pid {holder})") }
+                        ),
                     ));
                 }
                 return Err(SweepError::io(&path, err));
             }
         }
+        use std::io::Seek;
+        file.set_len(0)
+            .and_then(|_| file.rewind())
+            .and_then(|_| writeln!(file, "{}", std::process::id()))
+            .map_err(|e| SweepError::io(&path, e))?;
         Ok(DirLock { _file: file })
     }
 }
@@ -259,6 +245,11 @@ pub struct RunSummary {
     pub failed_total: usize,
     /// Whether a torn last line was dropped.
     pub dropped_torn_line: bool,
+    /// Failed cases of earlier runs rerun now (infrastructure failures; with
+    /// `--retry-failed` every failure).
+    pub retried: usize,
+    /// Cases rerun on the CPU after the backend failed mid-batch.
+    pub rerun_on_cpu: usize,
     /// Backend name.
     pub backend: String,
     /// Wall time of the run (s).
@@ -280,6 +271,11 @@ pub struct SweepRunner<'a> {
     pub batch_size: usize,
     /// Backend.
     pub backend: BackendChoice,
+    /// Rerun the cases recorded as failed for a reason of the case too (infrastructure
+    /// failures are always rerun by a resume).
+    pub retry_failed: bool,
+    /// Wall-time limit of one case (s); none: no limit.
+    pub case_timeout_s: Option<f64>,
 }
 
 /// Default cases per batch: the spec's, else 2 × the cores.
@@ -304,15 +300,17 @@ impl SweepRunner<'_> {
     pub fn run(&self, progress: &mut Progress) -> Result<RunSummary, SweepError> {
         let t0 = Instant::now();
         let dir = &self.dir;
-        let mut backend = make_backend(self.backend)?;
-        let backend_name = backend.name();
+        let faults = super::faults::Faults::from_env();
+        let mut backend = match (self.backend, faults.lossy_backend()) {
+            (BackendChoice::Gpu | BackendChoice::Auto, Some(b)) => b,
+            _ => make_backend(self.backend)?,
+        };
+        let mut backend_name = backend.name();
         std::fs::create_dir_all(dir).map_err(|e| SweepError::io(dir, e))?;
         let _lock = DirLock::acquire(dir)?;
         let results_path = dir.join(RESULTS);
         let manifest_path = dir.join(MANIFEST);
-        let mut dropped = false;
-        let mut done: HashSet<usize> = HashSet::new();
-        let mut failed_before = 0;
+        let mut resumed = Resumed::default();
         if manifest_path.exists() {
             let m = Manifest::read(dir)?;
             if !self.resume {
@@ -343,23 +341,7 @@ impl SweepRunner<'_> {
                     ),
                 ));
             }
-            let file = read_results(&results_path)?;
-            if file.torn {
-                let f = std::fs::OpenOptions::new()
-                    .write(true)
-                    .open(&results_path)
-                    .map_err(|e| SweepError::io(&results_path, e))?;
-                f.set_len(file.good_len)
-                    .and_then(|_| f.sync_all())
-                    .map_err(|e| SweepError::io(&results_path, e))?;
-                dropped = true;
-            }
-            for l in &file.lines {
-                let i = l["index"].as_u64().unwrap_or(u64::MAX) as usize;
-                if done.insert(i) && l["status"] != "ok" {
-                    failed_before += 1;
-                }
-            }
+            resumed = self.resume_results(&results_path)?;
         } else {
             if results_path.exists() && std::fs::metadata(&results_path).is_ok_and(|m| m.len() > 0) {
                 return Err(SweepError::dir(
@@ -380,11 +362,12 @@ impl SweepRunner<'_> {
                 merged_from: Vec::new(),
                 spec: self.sweep.spec.clone(),
             }
-            .write(dir)?;
+            .write(dir)
+            .map_err(|e| no_space(e, dir, 0))?;
         }
         let all = shard_cases(self.sweep, self.shard);
         let total = all.len();
-        let todo: Vec<Case> = all.into_iter().filter(|c| !done.contains(&c.index)).collect();
+        let todo: Vec<Case> = all.into_iter().filter(|c| !resumed.done.contains(&c.index)).collect();
         let skipped = total - todo.len();
         let mut file = std::fs::OpenOptions::new()
             .create(true)
@@ -392,9 +375,10 @@ impl SweepRunner<'_> {
             .open(&results_path)
             .map_err(|e| SweepError::io(&results_path, e))?;
         progress.start(todo.len(), skipped);
-        let (mut ran, mut failed) = (0, 0);
+        let (mut ran, mut failed, mut rerun_on_cpu) = (0, 0, 0);
         for chunk in todo.chunks(self.batch_size.max(1)) {
-            let lines = self.run_chunk(chunk, &mut backend, &backend_name);
+            let (lines, on_cpu) = self.run_chunk(chunk, &mut backend, &mut backend_name, &faults);
+            rerun_on_cpu += on_cpu;
             let mut buf = String::new();
             for l in &lines {
                 if l["status"] != "ok" {
@@ -403,10 +387,7 @@ impl SweepRunner<'_> {
                 buf.push_str(&serde_json::to_string(l).expect("values serialise"));
                 buf.push('\n');
             }
-            file.write_all(buf.as_bytes())
-                .and_then(|_| file.flush())
-                .and_then(|_| file.sync_data())
-                .map_err(|e| SweepError::io(&results_path, e))?;
+            append_batch(&mut file, &results_path, buf.as_bytes()).map_err(|e| no_space(e, dir, skipped + ran))?;
             ran += chunk.len();
             progress.update(ran, failed);
         }
@@ -416,16 +397,86 @@ impl SweepRunner<'_> {
             skipped,
             ran,
             failed_now: failed,
-            failed_total: failed + failed_before,
-            dropped_torn_line: dropped,
+            failed_total: failed + resumed.failed_kept,
+            dropped_torn_line: resumed.dropped_torn_line,
+            retried: resumed.retry,
+            rerun_on_cpu,
             backend: backend_name,
             wall_s: t0.elapsed().as_secs_f64(),
         })
     }
 
+    /// Reads the results of a resumed directory, every line checked against the spec
+    /// and the shard (a damaged line, a case of another spec, a duplicate: refused with
+    /// the line number); drops a torn last line; takes the failed cases to rerun
+    /// (infrastructure failures, and with `retry_failed` all) out of the file, so that
+    /// every case stays on one line.
+    fn resume_results(&self, path: &Path) -> Result<Resumed, SweepError> {
+        let mut out = Resumed::default();
+        let mut line_of: HashMap<usize, usize> = HashMap::new();
+        let mut retry: HashSet<usize> = HashSet::new();
+        let scan = super::records::scan(path, |l| {
+            let i = check_record(self.sweep, self.shard, path, l.lineno, &l.value)?;
+            if let Some(first) = line_of.insert(i, l.lineno) {
+                return Err(SweepError::dir(
+                    path,
+                    format!(
+                        "line {}: case {} is already on line {first}: a duplicate (edited by hand, or two files joined?); delete one of the two lines, then rerun",
+                        l.lineno,
+                        l.value["case_id"].as_str().unwrap_or("?")
+                    ),
+                ));
+            }
+            match outcome(&l.value) {
+                Outcome::Ok => {
+                    out.done.insert(i);
+                }
+                Outcome::InfrastructureFailed => {
+                    retry.insert(i);
+                }
+                Outcome::CaseFailed if self.retry_failed => {
+                    retry.insert(i);
+                }
+                Outcome::CaseFailed => {
+                    out.done.insert(i);
+                    out.failed_kept += 1;
+                }
+            }
+            Ok(())
+        })?;
+        out.retry = retry.len();
+        if !retry.is_empty() {
+            rewrite_without(path, &retry)?;
+            out.dropped_torn_line = scan.torn;
+        } else if scan.torn {
+            let f = std::fs::OpenOptions::new()
+                .write(true)
+                .open(path)
+                .map_err(|e| SweepError::io(path, e))?;
+            f.set_len(scan.good_len)
+                .and_then(|_| f.sync_all())
+                .map_err(|e| SweepError::io(path, e))?;
+            out.dropped_torn_line = true;
+        }
+        Ok(out)
+    }
+
     /// Runs one batch; a case whose config is invalid, that fails or that panics gets
-    /// a failed record and the others go on.
-    fn run_chunk(&self, chunk: &[Case], backend: &mut Box<dyn Backend>, backend_name: &str) -> Vec<Value> {
+    /// a failed record and the others go on. When the backend fails mid-batch (the
+    /// machine, not the case: a lost device), the batch's cases are rerun at once on
+    /// the CPU backend, which the rest of the run keeps. Returns the records and the
+    /// number of cases rerun on the CPU.
+    fn run_chunk(
+        &self,
+        chunk: &[Case],
+        backend: &mut Box<dyn Backend>,
+        backend_name: &mut String,
+        faults: &super::faults::Faults,
+    ) -> (Vec<Value>, usize) {
+        let opts = RunOptions {
+            case_timeout_s: self.case_timeout_s,
+            ..RunOptions::default()
+        };
         let mut lines: Vec<Option<Value>> = vec![None; chunk.len()];
         let mut specs = Vec::new();
         let mut slots = Vec::new();
@@ -447,53 +498,177 @@ impl SweepRunner<'_> {
                 }
             }
         }
-        if !specs.is_empty() {
-            let results = guarded_batch(&specs, backend);
-            for (k, r) in slots.into_iter().zip(results) {
-                let case = &chunk[k];
-                lines[k] = Some(match r {
-                    Ok(r) => {
-                        let reason = r
-                            .status
-                            .strip_prefix("failed: ")
-                            .map(str::to_string)
-                            .or_else(|| (r.status != "ok").then(|| r.status.clone()));
-                        let wall = r.wall_time_s;
-                        record(self.sweep, case, Some(&r), reason, backend_name, wall)
+        let ids: Vec<&str> = slots.iter().map(|&k| chunk[k].id.as_str()).collect();
+        let mut results = guarded_batch(&specs, &ids, backend, backend_name, &opts, faults);
+        let lost: Vec<usize> = (0..results.len())
+            .filter(|&j| matches!(&results[j].0, Ok(r) if r.infrastructure_failure))
+            .collect();
+        let mut infra_reason: Option<String> = None;
+        if !lost.is_empty() {
+            let reason = match &results[lost[0]].0 {
+                Ok(r) => r.status.strip_prefix("failed: ").unwrap_or(&r.status).to_string(),
+                Err(m) => m.clone(),
+            };
+            match make_backend(BackendChoice::Cpu) {
+                Ok(cpu) => {
+                    eprintln!(
+                        "  backend {backend_name} failed mid-batch ({reason}): rerunning the batch's {} cases on the CPU, which runs the rest of this sweep",
+                        lost.len()
+                    );
+                    *backend = cpu;
+                    *backend_name = backend.name();
+                    let again: Vec<CaseSpec> = lost.iter().map(|&j| specs[j].clone()).collect();
+                    let again_ids: Vec<&str> = lost.iter().map(|&j| ids[j]).collect();
+                    let rerun = guarded_batch(&again, &again_ids, backend, backend_name, &opts, faults);
+                    for (&j, r) in lost.iter().zip(rerun) {
+                        results[j] = r;
                     }
-                    Err(msg) => record(self.sweep, case, None, Some(msg), backend_name, 0.0),
-                });
+                }
+                Err(e) => infra_reason = Some(format!("{reason}; no CPU backend to rerun on: {e}")),
             }
+            infra_reason.get_or_insert(reason);
         }
-        lines.into_iter().map(|l| l.expect("every case recorded")).collect()
+        let rerun_on_cpu = if lost.is_empty() || backend_name.starts_with("gpu") {
+            0
+        } else {
+            lost.len()
+        };
+        for (j, (k, (r, ran_on))) in slots.into_iter().zip(results).enumerate() {
+            let case = &chunk[k];
+            let mut line = match &r {
+                Ok(r) => {
+                    let reason = r
+                        .status
+                        .strip_prefix("failed: ")
+                        .map(str::to_string)
+                        .or_else(|| (r.status != "ok").then(|| r.status.clone()));
+                    record(self.sweep, case, Some(r), reason, &ran_on, r.wall_time_s)
+                }
+                Err(msg) => record(self.sweep, case, None, Some(msg.clone()), &ran_on, 0.0),
+            };
+            if matches!(&r, Ok(r) if r.infrastructure_failure) {
+                line[FAILURE_KIND] = "infrastructure".into();
+            }
+            if lost.contains(&j) {
+                line["rerun_after_backend_failure"] = infra_reason.clone().into();
+            }
+            lines[k] = Some(line);
+        }
+        (
+            lines.into_iter().map(|l| l.expect("every case recorded")).collect(),
+            rerun_on_cpu,
+        )
+    }
+}
+
+/// What a resume found in `results.jsonl`.
+#[derive(Debug, Default)]
+struct Resumed {
+    /// Cases finished (ok, or failed for a reason of the case and not retried).
+    done: HashSet<usize>,
+    /// Failed cases kept (not retried).
+    failed_kept: usize,
+    /// Failed cases taken out to rerun.
+    retry: usize,
+    /// Whether a torn last line was dropped.
+    dropped_torn_line: bool,
+}
+
+/// Rewrites `path` without the records of the cases in `drop` (and without a torn
+/// last line): a temporary file, fsynced, renamed over the original, so a kill
+/// leaves either the old file or the new one.
+fn rewrite_without(path: &Path, drop: &HashSet<usize>) -> Result<(), SweepError> {
+    let tmp = path.with_file_name(format!(".{RESULTS}.rewrite"));
+    let f = std::fs::File::create(&tmp).map_err(|e| SweepError::io(&tmp, e))?;
+    let mut w = std::io::BufWriter::new(f);
+    let io = |e| SweepError::io(&tmp, e);
+    super::records::scan(path, |l| {
+        if !drop.contains(&(l.value["index"].as_u64().unwrap_or(u64::MAX) as usize)) {
+            serde_json::to_writer(&mut w, &l.value).map_err(|e| io(e.into()))?;
+            w.write_all(b"\n").map_err(io)?;
+        }
+        Ok(())
+    })?;
+    let f = w.into_inner().map_err(|e| io(e.into_error()))?;
+    f.sync_all().map_err(io)?;
+    std::fs::rename(&tmp, path).map_err(|e| SweepError::io(path, e))
+}
+
+/// Appends one batch's lines and makes them durable (flush, fsync). On a failed write
+/// (a full disk) the file is cut back to where the batch started, so that it never
+/// keeps half a batch; should that fail too, the torn last line is what a resume drops.
+fn append_batch(file: &mut std::fs::File, path: &Path, bytes: &[u8]) -> Result<(), SweepError> {
+    let start = file.metadata().map(|m| m.len()).ok();
+    let r = file
+        .write_all(bytes)
+        .and_then(|_| file.flush())
+        .and_then(|_| file.sync_data());
+    if let Err(e) = r {
+        if let Some(len) = start {
+            let _ = file.set_len(len).and_then(|_| file.sync_data());
+        }
+        return Err(SweepError::io(path, e));
+    }
+    Ok(())
+}
+
+/// A full disk said plainly: how many cases are safe and how to go on.
+fn no_space(e: SweepError, dir: &Path, on_disk: usize) -> SweepError {
+    match &e {
+        SweepError::Io { source, .. } if source.raw_os_error() == Some(libc::ENOSPC) => SweepError::dir(
+            dir,
+            format!(
+                "no space left on the device: stopped; the {on_disk} cases finished before are kept in {RESULTS} (the batch being written was cut back); free some space, then rerun with --resume"
+            ),
+        ),
+        _ => e,
     }
 }
 
 /// `run_batch` with panics caught: after a panic the batch is rerun case by case on a
-/// fresh backend so that only the panicking case fails.
-fn guarded_batch(specs: &[CaseSpec], backend: &mut Box<dyn Backend>) -> Vec<Result<CaseResult, String>> {
+/// fresh CPU backend so that only the panicking case fails. Each result comes with the
+/// name of the backend that actually ran it (the CPU's after a panic).
+fn guarded_batch(
+    specs: &[CaseSpec],
+    ids: &[&str],
+    backend: &mut Box<dyn Backend>,
+    backend_name: &str,
+    opts: &RunOptions,
+    faults: &super::faults::Faults,
+) -> Vec<(Result<CaseResult, String>, String)> {
     use std::panic::{catch_unwind, AssertUnwindSafe};
-    let opts = RunOptions::default();
-    if let Ok(r) = catch_unwind(AssertUnwindSafe(|| run_batch(specs, backend.as_mut(), &opts))) {
-        return r.into_iter().map(|(r, _)| Ok(r)).collect();
+    if specs.is_empty() {
+        return Vec::new();
+    }
+    if let Ok(r) = catch_unwind(AssertUnwindSafe(|| {
+        faults.before_batch(ids.iter().copied());
+        run_batch(specs, backend.as_mut(), opts)
+    })) {
+        return r.into_iter().map(|(r, _)| (Ok(r), backend_name.to_string())).collect();
     }
     specs
         .iter()
-        .map(|s| {
+        .zip(ids)
+        .map(|(s, id)| {
             let Ok(mut b) = make_backend(BackendChoice::Cpu) else {
-                return Err("panic, and no backend to rerun the case".to_string());
+                return (
+                    Err("panic, and no backend to rerun the case".to_string()),
+                    backend_name.to_string(),
+                );
             };
+            let name = b.name();
             match catch_unwind(AssertUnwindSafe(|| {
-                run_batch(std::slice::from_ref(s), b.as_mut(), &opts)
+                faults.before_batch(std::iter::once(*id));
+                run_batch(std::slice::from_ref(s), b.as_mut(), opts)
             })) {
-                Ok(mut r) => Ok(r.remove(0).0),
+                Ok(mut r) => (Ok(r.remove(0).0), name),
                 Err(p) => {
                     let msg = p
                         .downcast_ref::<String>()
                         .cloned()
                         .or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string()))
                         .unwrap_or_else(|| "unknown".into());
-                    Err(format!("panic: {msg}"))
+                    (Err(format!("panic: {msg}")), name)
                 }
             }
         })
@@ -550,6 +725,7 @@ pub fn record(
         "index": case.index,
         "inputs": Value::Object(sweep.inputs_json(case)),
         "status": if failure.is_none() { "ok" } else { "failed" },
+        "failure_kind": if failure.is_none() { Value::Null } else { "case".into() },
         "failure_reason": failure,
         "backend": backend,
         "wall_time_s": number(wall_time_s),

@@ -5,11 +5,9 @@
 //! (with `SLURM_ARRAY_TASK_MIN`/`SLURM_ARRAY_TASK_STEP`). [`merge`] joins shard
 //! directories, checking one spec and that every case is there exactly once.
 
-use super::runner::{read_results, Manifest, MANIFEST, RESULTS};
+use super::runner::{Manifest, MANIFEST, RESULTS};
 use super::SweepError;
 use serde::{Deserialize, Serialize};
-use serde_json::Value;
-use std::collections::BTreeMap;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
@@ -125,26 +123,35 @@ pub struct MergeSummary {
     pub failed: usize,
 }
 
+/// Where one case's record is: directory, line number, byte range.
+#[derive(Debug, Clone, Copy)]
+struct Loc {
+    dir: u32,
+    lineno: u32,
+    offset: u64,
+    len: u32,
+}
+
 /// Merges shard (or any partial) directories of one spec into `out`: every case of
-/// the spec exactly once, lines in case order.
+/// the spec exactly once, lines in case order. Streams: the shards are read line by
+/// line (each line checked against the spec and its shard, a duplicate named with
+/// both places), then copied in case order by byte range, so memory holds 24 bytes
+/// per case, not the records. The output is written into a temporary sibling
+/// directory renamed to `out` at the end: a killed merge leaves no half-merged `out`,
+/// and merging again starts over.
 pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<MergeSummary, SweepError> {
+    use super::records::{check_record, scan};
     let merr = |p: String| SweepError::Merge { problem: p };
     if dirs.is_empty() {
         return Err(merr("give the directories to merge".into()));
     }
-    let mut first: Option<(PathBuf, Manifest)> = None;
-    let mut by_index: BTreeMap<usize, (usize, Value)> = BTreeMap::new();
+    let mut first: Option<(PathBuf, Manifest, super::spec::Sweep)> = None;
+    let mut locs: Vec<Option<Loc>> = Vec::new();
     let mut backends: Vec<String> = Vec::new();
+    let mut failed = 0;
     for (d, dir) in dirs.iter().enumerate() {
         let m = Manifest::read(dir)?;
-        let file = read_results(&dir.join(RESULTS))?;
-        if file.torn {
-            return Err(SweepError::dir(
-                dir,
-                format!("{RESULTS} ends in a torn line (the run was killed): finish it with `gearsweep sweep SPEC --out {} --resume` first", dir.display()),
-            ));
-        }
-        if let Some((d0, m0)) = &first {
+        if let Some((d0, m0, _)) = &first {
             if m.spec_hash != m0.spec_hash {
                 return Err(merr(format!(
                     "{} holds spec `{}` (hash {}) but {} holds spec `{}` (hash {}): shards of different sweeps",
@@ -157,33 +164,59 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<MergeSummary, SweepError> {
                 )));
             }
         } else {
-            first = Some((dir.clone(), m.clone()));
+            let sweep = m.sweep(dir)?;
+            locs = vec![None; m.cases];
+            first = Some((dir.clone(), m.clone(), sweep));
         }
+        let sweep = &first.as_ref().expect("set above").2;
         if !backends.contains(&m.backend) {
             backends.push(m.backend.clone());
         }
-        for l in file.lines {
-            let i = l["index"].as_u64().unwrap_or(u64::MAX) as usize;
-            if i >= m.cases {
-                return Err(merr(format!(
-                    "{}: case index {i} is beyond the spec's {} cases",
-                    dir.display(),
-                    m.cases
-                )));
-            }
-            if let Some((d_prev, _)) = by_index.get(&i) {
-                let id = l["case_id"].as_str().unwrap_or("?");
-                return Err(merr(if *d_prev == d {
-                    format!("case {id} appears twice in {}", dir.display())
+        let path = dir.join(RESULTS);
+        let s = scan(&path, |l| {
+            let i = check_record(sweep, m.shard, &path, l.lineno, &l.value)?;
+            if let Some(prev) = locs[i] {
+                let id = l.value["case_id"].as_str().unwrap_or("?");
+                let here = format!("{} line {}", path.display(), l.lineno);
+                let there = format!(
+                    "{} line {}",
+                    dirs[prev.dir as usize].join(RESULTS).display(),
+                    prev.lineno
+                );
+                return Err(merr(if prev.dir as usize == d {
+                    format!(
+                        "case {id} appears twice in {}: {here} and line {}",
+                        dir.display(),
+                        prev.lineno
+                    )
                 } else {
-                    format!("case {id} is in both {} and {}", dirs[*d_prev].display(), dir.display())
+                    format!(
+                        "case {id} is in both {} and {} ({there}; {here})",
+                        dirs[prev.dir as usize].display(),
+                        dir.display()
+                    )
                 }));
             }
-            by_index.insert(i, (d, l));
+            if l.value["status"] != "ok" {
+                failed += 1;
+            }
+            locs[i] = Some(Loc {
+                dir: d as u32,
+                lineno: l.lineno as u32,
+                offset: l.offset,
+                len: l.len as u32,
+            });
+            Ok(())
+        })?;
+        if s.torn {
+            return Err(SweepError::dir(
+                dir,
+                format!("{RESULTS} ends in a torn line (the run was killed): finish it with `gearsweep sweep SPEC --out {} --resume` first", dir.display()),
+            ));
         }
     }
-    let (_, m0) = first.expect("at least one directory");
-    let missing: Vec<usize> = (0..m0.cases).filter(|i| !by_index.contains_key(i)).collect();
+    let (_, m0, _) = first.expect("at least one directory");
+    let missing: Vec<usize> = (0..m0.cases).filter(|&i| locs[i].is_none()).collect();
     if !missing.is_empty() {
         let list: Vec<String> = missing
             .iter()
@@ -204,31 +237,60 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<MergeSummary, SweepError> {
             "already holds a sweep: merge into a new directory",
         ));
     }
-    std::fs::create_dir_all(out).map_err(|e| SweepError::io(out, e))?;
-    let _lock = super::runner::DirLock::acquire(out)?;
-    let mut buf = String::new();
-    let mut failed = 0;
-    for (_, l) in by_index.values() {
-        if l["status"] != "ok" {
-            failed += 1;
-        }
-        buf.push_str(&serde_json::to_string(l).expect("values serialise"));
-        buf.push('\n');
+    let name = out
+        .file_name()
+        .map_or("merged".into(), |n| n.to_string_lossy().into_owned());
+    let tmp = out.with_file_name(format!(".{name}.merging"));
+    if tmp.exists() {
+        // Left by a killed merge (its lock is gone with it) or in use by a running one.
+        drop(super::runner::DirLock::acquire(&tmp)?);
+        std::fs::remove_dir_all(&tmp).map_err(|e| SweepError::io(&tmp, e))?;
     }
-    let path = out.join(RESULTS);
-    let mut f = std::fs::File::create(&path).map_err(|e| SweepError::io(&path, e))?;
-    f.write_all(buf.as_bytes())
-        .and_then(|_| f.sync_all())
-        .map_err(|e| SweepError::io(&path, e))?;
+    std::fs::create_dir_all(&tmp).map_err(|e| SweepError::io(&tmp, e))?;
+    let lock = super::runner::DirLock::acquire(&tmp)?;
+    copy_in_order(dirs, &locs, &tmp.join(RESULTS))?;
     Manifest {
         shard: None,
         backend: backends.join(", "),
         merged_from: dirs.iter().map(|d| d.display().to_string()).collect(),
         ..m0
     }
-    .write(out)?;
+    .write(&tmp)?;
+    drop(lock);
+    let _ = std::fs::remove_file(tmp.join(".lock"));
+    if out.exists() {
+        // An empty directory (checked above that it holds no sweep) is replaced.
+        std::fs::remove_dir(out).map_err(|e| SweepError::io(out, e))?;
+    }
+    std::fs::rename(&tmp, out).map_err(|e| SweepError::io(out, e))?;
     Ok(MergeSummary {
-        cases: by_index.len(),
+        cases: locs.len(),
         failed,
     })
+}
+
+/// Writes the records at `locs` (in case order) to `path`, reading each by its byte
+/// range, and fsyncs it.
+fn copy_in_order(dirs: &[PathBuf], locs: &[Option<Loc>], path: &Path) -> Result<(), SweepError> {
+    use std::os::unix::fs::FileExt;
+    let files = dirs
+        .iter()
+        .map(|d| {
+            let p = d.join(RESULTS);
+            std::fs::File::open(&p).map_err(|e| SweepError::io(&p, e))
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let f = std::fs::File::create(path).map_err(|e| SweepError::io(path, e))?;
+    let mut w = std::io::BufWriter::with_capacity(1 << 20, f);
+    let mut buf = Vec::new();
+    for l in locs.iter().flatten() {
+        buf.resize(l.len as usize, 0);
+        let src = dirs[l.dir as usize].join(RESULTS);
+        files[l.dir as usize]
+            .read_exact_at(&mut buf, l.offset)
+            .map_err(|e| SweepError::io(&src, e))?;
+        w.write_all(&buf).map_err(|e| SweepError::io(path, e))?;
+    }
+    let f = w.into_inner().map_err(|e| SweepError::io(path, e.into_error()))?;
+    f.sync_all().map_err(|e| SweepError::io(path, e))
 }
