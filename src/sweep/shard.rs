@@ -177,16 +177,15 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<MergeSummary, SweepError> {
             let i = check_record(sweep, m.shard, &path, l.lineno, &l.value)?;
             if let Some(prev) = locs[i] {
                 let id = l.value["case_id"].as_str().unwrap_or("?");
-                let here = format!("{} line {}", path.display(), l.lineno);
+                let here = format!("{}: line {}", path.display(), l.lineno);
                 let there = format!(
-                    "{} line {}",
+                    "{}: line {}",
                     dirs[prev.dir as usize].join(RESULTS).display(),
                     prev.lineno
                 );
                 return Err(merr(if prev.dir as usize == d {
                     format!(
-                        "case {id} appears twice in {}: {here} and line {}",
-                        dir.display(),
+                        "{here}: case {id} is already on line {}: a duplicate (edited by hand, or two files joined?)",
                         prev.lineno
                     )
                 } else {

@@ -1,0 +1,393 @@
+//! Fault injection on real sweeps run by the binary: kills at random moments (sweep
+//! and merge), a full disk, hand-edited results, cases that fail or panic or hang, a
+//! GPU device lost mid-batch, two processes on one directory. Each checks that no
+//! finished case is lost or duplicated, that the files stay parseable, and that the
+//! error says what happened.
+
+#[path = "common/sweepdir.rs"]
+mod sweepdir;
+#[path = "common/synthetic.rs"]
+mod synthetic;
+
+use gearsweep::sweep::runner::{read_results, MANIFEST, RESULTS};
+use serde_json::{json, Value};
+use std::path::{Path, PathBuf};
+use std::process::Stdio;
+use std::time::{Duration, Instant};
+use sweepdir::*;
+
+/// A reference run of the 2 × 7 tiny grid (14 cases): (spec, directory).
+fn reference(d: &Path) -> (PathBuf, PathBuf) {
+    let spec = write_spec(d, "spec.json", &tiny_grid(7));
+    let full = d.join("full");
+    let o = sweep(&spec, &full, &["--batch-size", "2", "--quiet"]);
+    assert_eq!(o.status.code(), Some(0), "{}", err(&o));
+    (spec, full)
+}
+
+/// Starts `cmd`, SIGKILLs it after `delay_s`; whether it was still running then.
+fn kill_after(cmd: &mut std::process::Command, delay_s: f64) -> bool {
+    let mut child = cmd.stdout(Stdio::null()).stderr(Stdio::null()).spawn().unwrap();
+    std::thread::sleep(Duration::from_secs_f64(delay_s));
+    let running = child.try_wait().unwrap().is_none();
+    child.kill().unwrap(); // SIGKILL on Unix
+    child.wait().unwrap();
+    running
+}
+
+#[test]
+fn sigkill_at_random_moments_during_a_sweep_then_resume_gives_the_uninterrupted_result() {
+    let d = tmp("kill-sweep");
+    let (spec, full) = reference(&d);
+    let want = case_set(&full);
+    let t = Instant::now();
+    let _ = sweep(&spec, &d.join("timing"), &["--batch-size", "2", "--quiet"]);
+    let run_s = t.elapsed().as_secs_f64();
+    let mut seed = 16u64;
+    let mut kills = 0;
+    for k in 0..10 {
+        let cut = d.join(format!("cut{k}"));
+        // A moment anywhere in the first 80 % of a run, start-up included.
+        let delay = 0.8 * run_s * (splitmix(&mut seed) % 1000) as f64 / 1000.0;
+        kills += usize::from(kill_after(
+            &mut sweep_cmd(&spec, &cut, &["--batch-size", "2", "--quiet"]),
+            delay,
+        ));
+        // What the kill left is readable (a torn last line at most).
+        let partial = read_results(&cut.join(RESULTS)).unwrap();
+        assert!(partial.lines.len() <= 14);
+        let o = sweep(&spec, &cut, &["--resume", "--batch-size", "3"]);
+        assert_eq!(
+            o.status.code(),
+            Some(0),
+            "seed {k}, killed after {delay:.2} s: {}",
+            err(&o)
+        );
+        assert_eq!(case_set(&cut), want, "seed {k}, killed after {delay:.2} s");
+    }
+    eprintln!("sweep kills: 10 runs, {kills} killed mid-run (run {run_s:.2} s), 0 cases lost or duplicated");
+    assert!(kills >= 4, "only {kills} of 10 kills landed mid-run");
+}
+
+#[test]
+fn sigkill_during_a_merge_then_merging_again_gives_the_uninterrupted_result() {
+    let d = tmp("kill-merge");
+    let spec = tiny_grid(2000); // 4000 cases, never run: shards of synthetic records
+    let shards: Vec<PathBuf> = (0..4)
+        .map(|i| {
+            let s = d.join(format!("shard-{i}"));
+            synthetic::write_shard(&spec, &s, Some((i, 4)));
+            s
+        })
+        .collect();
+    let full = d.join("full");
+    let t = Instant::now();
+    let o = merge(&shards, &full);
+    let merge_s = t.elapsed().as_secs_f64();
+    assert_eq!(o.status.code(), Some(0), "{}", err(&o));
+    let want = std::fs::read(full.join(RESULTS)).unwrap();
+    let mut seed = 61u64;
+    let mut kills = 0;
+    for k in 0..10 {
+        let out = d.join(format!("m{k}"));
+        let delay = merge_s * (splitmix(&mut seed) % 1000) as f64 / 1000.0;
+        let mut cmd = std::process::Command::new(BIN);
+        cmd.arg("merge").args(&shards).arg("--out").arg(&out);
+        kills += usize::from(kill_after(&mut cmd, delay));
+        // Never a half-merged directory: either the whole merge or nothing.
+        if out.join(MANIFEST).exists() {
+            assert_eq!(std::fs::read(out.join(RESULTS)).unwrap(), want, "seed {k}");
+            continue;
+        }
+        assert!(!out.join(RESULTS).exists(), "seed {k}: results without a manifest");
+        let o = merge(&shards, &out);
+        assert_eq!(o.status.code(), Some(0), "seed {k}: {}", err(&o));
+        assert_eq!(std::fs::read(out.join(RESULTS)).unwrap(), want, "seed {k}");
+    }
+    eprintln!("merge kills: 10 runs, {kills} killed mid-merge (merge {merge_s:.2} s), 0 cases lost or duplicated");
+    assert!(kills >= 3, "only {kills} of 10 kills landed mid-merge");
+}
+
+#[test]
+fn a_full_disk_stops_with_a_clear_error_and_resume_completes_once_space_is_freed() {
+    let d = tmp("disk-full");
+    let (spec, full) = reference(&d);
+    let want = case_set(&full);
+    let mnt = d.join("small");
+    std::fs::create_dir_all(&mnt).unwrap();
+    let mounted = std::process::Command::new("mount")
+        .args(["-t", "tmpfs", "-o", "size=2m", "tmpfs"])
+        .arg(&mnt)
+        .output();
+    match mounted {
+        Ok(o) if o.status.success() => {}
+        Ok(o) => {
+            eprintln!("skipped: cannot mount a tmpfs here ({})", err(&o).trim());
+            return;
+        }
+        Err(e) => {
+            eprintln!("skipped: cannot run mount ({e})");
+            return;
+        }
+    }
+    struct Unmount(PathBuf);
+    impl Drop for Unmount {
+        fn drop(&mut self) {
+            let _ = std::process::Command::new("umount").arg(&self.0).status();
+        }
+    }
+    let _guard = Unmount(mnt.clone());
+    // Fill the disk but ~10 KiB: the manifest and about two batches fit.
+    let filler = mnt.join("filler");
+    let free = |p: &Path| {
+        let c = std::ffi::CString::new(p.to_str().unwrap()).unwrap();
+        let mut s: libc::statvfs = unsafe { std::mem::zeroed() };
+        // SAFETY: statvfs on a valid C string into a zeroed struct.
+        assert_eq!(unsafe { libc::statvfs(c.as_ptr(), &mut s) }, 0);
+        s.f_bavail as u64 * s.f_frsize as u64
+    };
+    let leave = 20 * 1024;
+    std::fs::write(&filler, vec![0u8; (free(&mnt) - leave) as usize]).unwrap();
+    let out = mnt.join("run");
+    let o = sweep(&spec, &out, &["--batch-size", "2", "--quiet"]);
+    let e = err(&o);
+    assert_eq!(o.status.code(), Some(2), "{e}");
+    assert!(
+        e.contains("no space left on the device") && e.contains("--resume"),
+        "{e}"
+    );
+    // What is on disk is whole batches of good lines, and part of the cases.
+    let partial = read_results(&out.join(RESULTS)).unwrap();
+    assert!(!partial.torn, "the cut-back batch left a torn line");
+    assert!(
+        partial.lines.len() < 14 && partial.lines.len() % 2 == 0,
+        "{}",
+        partial.lines.len()
+    );
+    // Still full: resume says so again and loses nothing.
+    let o = sweep(&spec, &out, &["--resume", "--batch-size", "2", "--quiet"]);
+    assert_eq!(o.status.code(), Some(2), "{}", err(&o));
+    assert!(read_results(&out.join(RESULTS)).unwrap().lines.len() >= partial.lines.len());
+    std::fs::remove_file(&filler).unwrap();
+    let o = sweep(&spec, &out, &["--resume", "--quiet"]);
+    assert_eq!(o.status.code(), Some(0), "{}", err(&o));
+    assert_eq!(case_set(&out), want);
+    eprintln!(
+        "disk full: stopped after {} of 14 cases, resumed to 14, 0 lost",
+        partial.lines.len()
+    );
+}
+
+#[test]
+fn hand_edited_results_are_refused_by_resume_and_merge_with_the_line_number() {
+    let d = tmp("edited");
+    let (spec, full) = reference(&d);
+    let text = std::fs::read_to_string(full.join(RESULTS)).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    // A line of another spec: the same index, other inputs.
+    let other_spec = write_spec(&d, "other.json", &tiny_grid(6));
+    let other = d.join("other");
+    assert_eq!(sweep(&other_spec, &other, &["--quiet"]).status.code(), Some(0));
+    let foreign = std::fs::read_to_string(other.join(RESULTS))
+        .unwrap()
+        .lines()
+        .nth(4)
+        .unwrap()
+        .to_string();
+    let mut corrupt = lines.clone();
+    corrupt[4] = "{\"case_id\": \"c0004\", \"index\": 4, \"inputs\": {\"operating.sp";
+    let mut mixed = lines.clone();
+    mixed[4] = &foreign;
+    let mut dup = lines.clone();
+    dup.insert(9, lines[2]);
+    for (what, edited, needle) in [
+        ("corrupted line", corrupt, "line 5 is not a case record"),
+        ("line of another spec", mixed, "line 5: case c0004 has inputs"),
+        ("duplicate", dup, "line 10: case c0002 is already on line 3"),
+    ] {
+        let dir = d.join(what.replace(' ', "-"));
+        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::copy(full.join(MANIFEST), dir.join(MANIFEST)).unwrap();
+        let body = edited.join("\n") + "\n";
+        std::fs::write(dir.join(RESULTS), &body).unwrap();
+        let o = sweep(&spec, &dir, &["--resume", "--quiet"]);
+        assert_eq!(o.status.code(), Some(2), "{what}: {}", err(&o));
+        assert!(err(&o).contains(needle), "{what}: resume said: {}", err(&o));
+        let o = merge(std::slice::from_ref(&dir), &d.join(format!("{what}-merged")));
+        assert_eq!(o.status.code(), Some(2), "{what}: {}", err(&o));
+        assert!(err(&o).contains(needle), "{what}: merge said: {}", err(&o));
+        // Refusing changed nothing.
+        assert_eq!(std::fs::read_to_string(dir.join(RESULTS)).unwrap(), body, "{what}");
+        assert!(!d.join(format!("{what}-merged")).join(RESULTS).exists());
+    }
+}
+
+#[test]
+fn failing_panicking_and_slow_cases_are_recorded_with_the_reason_and_the_sweep_goes_on() {
+    let d = tmp("bad-cases");
+    // Extreme but valid inputs: no lift at 0.01 rad/s, 10⁷ N·m, a 1 µm clearance
+    // (thermal runaway), 10⁵ rad/s; and one case 2000× longer than the others.
+    let spec = write_spec(
+        &d,
+        "spec.json",
+        &tiny_spec(
+            json!([]),
+            json!({"type": "cases", "cases": [
+                {"operating.speed_rad_s": 300},
+                {"operating.speed_rad_s": 0.01},
+                {"operating.torque_n_m": 1e7},
+                {"bearings.pinion.radial_clearance_um": 1},
+                {"operating.speed_rad_s": 400},
+                {"operating.speed_rad_s": 1e5},
+                {"simulation.mesh_periods": 8000},
+                {"operating.speed_rad_s": 500}
+            ]}),
+        ),
+    );
+    let out = d.join("run");
+    let t = Instant::now();
+    let o = sweep_cmd(
+        &spec,
+        &out,
+        &["--batch-size", "1", "--case-timeout-s", "1.5", "--quiet"],
+    )
+    .env("GEARSWEEP_INJECT_FAULTS", "panic=c0004")
+    .output()
+    .unwrap();
+    assert_eq!(o.status.code(), Some(1), "{}", err(&o));
+    assert!(t.elapsed() < Duration::from_secs(60), "the slow case was not cut off");
+    let recs = records(&out);
+    assert_eq!(recs.len(), 8);
+    let reason = |i: usize| recs[i]["failure_reason"].as_str().unwrap_or("").to_string();
+    for i in [0, 7] {
+        assert_eq!(recs[i]["status"], "ok", "{}", reason(i));
+    }
+    for i in [1, 2, 3, 5] {
+        assert_eq!(recs[i]["status"], "failed");
+        assert_eq!(recs[i]["failure_kind"], "case");
+        assert!(reason(i).contains("bearing `"), "{}", reason(i));
+    }
+    assert!(reason(3).contains("thermal runaway"), "{}", reason(3));
+    assert!(
+        reason(4).contains("panic: injected panic in case c0004"),
+        "{}",
+        reason(4)
+    );
+    assert!(recs[4]["backend"].as_str().unwrap().starts_with("cpu"));
+    assert!(reason(6).contains("--case-timeout-s"), "{}", reason(6));
+    // No NaN or infinity reaches the file (null instead): every line parsed above.
+    // A resume keeps case failures; --retry-failed reruns them (the panic is gone now).
+    let o = sweep(
+        &spec,
+        &out,
+        &["--resume", "--quiet", "--batch-size", "1", "--case-timeout-s", "1.5"],
+    );
+    assert_eq!(o.status.code(), Some(1));
+    assert_eq!(records(&out), recs);
+    let o = sweep(
+        &spec,
+        &out,
+        &[
+            "--resume",
+            "--retry-failed",
+            "--batch-size",
+            "1",
+            "--case-timeout-s",
+            "1.5",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(1), "{}", err(&o));
+    assert!(err(&o).contains("reran 6 cases"), "{}", err(&o));
+    let again = case_set(&out);
+    assert_eq!(again.len(), 8);
+    assert_eq!(again["c0004"][2], "ok");
+    assert_eq!(again["c0006"][2], "failed");
+}
+
+#[test]
+fn a_device_lost_mid_batch_reruns_the_batch_on_the_cpu_and_records_who_ran_each_case() {
+    let d = tmp("device-lost");
+    let (spec, full) = reference(&d);
+    let want = case_set(&full);
+    let out = d.join("run");
+    // The twin executor behind the GPU backend's interface works for 40 submissions
+    // (the first batch of 3 and part of the second), then its device is lost.
+    let o = sweep_cmd(&spec, &out, &["--backend", "gpu", "--batch-size", "3"])
+        .env("GEARSWEEP_INJECT_FAULTS", "device-lost-after=40")
+        .output()
+        .unwrap();
+    let e = err(&o);
+    assert_eq!(o.status.code(), Some(0), "{e}");
+    assert!(e.contains("failed mid-batch") && e.contains("device lost"), "{e}");
+    let recs = records(&out);
+    assert_eq!(recs.len(), 14);
+    let on_gpu: Vec<bool> = recs
+        .iter()
+        .map(|r| r["backend"].as_str().unwrap().starts_with("gpu-test"))
+        .collect();
+    let first_cpu = on_gpu.iter().position(|g| !g).expect("the device was never lost");
+    assert!(first_cpu > 0, "the device was lost before the first batch");
+    assert!(on_gpu[first_cpu..].iter().all(|g| !g), "a case ran on the lost device");
+    assert!(recs[first_cpu]["rerun_after_backend_failure"]
+        .as_str()
+        .unwrap()
+        .contains("device lost"));
+    assert!(recs.iter().all(|r| r["status"] == "ok"));
+    // The cases the CPU ran are the CPU's numbers.
+    let got = case_set(&out);
+    for r in &recs[first_cpu..] {
+        let id = r["case_id"].as_str().unwrap();
+        assert_eq!(got[id], want[id], "{id}");
+    }
+
+    // A record of an infrastructure failure (as an older run, or a CPU rerun that
+    // failed too, leaves it) is rerun by a plain resume, and stays one line.
+    let mut lines: Vec<Value> = records(&full);
+    lines[5]["status"] = "failed".into();
+    lines[5]["failure_kind"] = "infrastructure".into();
+    lines[5]["failure_reason"] = "bearing `B1`: gpu backend failed: device lost".into();
+    lines[5]["outputs"] = Value::Null;
+    lines[8]["status"] = "failed".into();
+    lines[8]["failure_kind"] = Value::Null; // written before failure_kind existed
+    lines[8]["failure_reason"] = "bearing `B2`: gpu (x) backend failed: read-back failed".into();
+    let dir = d.join("infra");
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::copy(full.join(MANIFEST), dir.join(MANIFEST)).unwrap();
+    let body: String = lines.iter().map(|l| l.to_string() + "\n").collect();
+    std::fs::write(dir.join(RESULTS), body).unwrap();
+    let o = sweep(&spec, &dir, &["--resume"]);
+    assert_eq!(o.status.code(), Some(0), "{}", err(&o));
+    assert!(err(&o).contains("reran 2 cases"), "{}", err(&o));
+    assert_eq!(case_set(&dir), want);
+}
+
+#[test]
+fn a_second_process_is_refused_with_the_holders_pid_and_a_killed_holder_leaves_no_stale_lock() {
+    let d = tmp("lock");
+    let spec = write_spec(&d, "spec.json", &tiny_grid(15));
+    let out = d.join("run");
+    let mut first = sweep_cmd(&spec, &out, &["--batch-size", "1", "--quiet"])
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let t = Instant::now();
+    while read_results(&out.join(RESULTS)).map_or(0, |f| f.lines.len()) < 1 && t.elapsed() < Duration::from_secs(60) {
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let o = sweep(&spec, &out, &["--resume", "--quiet"]);
+    let e = err(&o);
+    let still_running = first.try_wait().unwrap().is_none();
+    first.kill().unwrap();
+    first.wait().unwrap();
+    assert!(still_running, "the first run ended before the second started");
+    assert_eq!(o.status.code(), Some(2), "{e}");
+    assert!(
+        e.contains(&format!("another gearsweep process (pid {})", first.id())),
+        "{e}"
+    );
+    // The killed holder's .lock (with its pid) is still there, and blocks nothing.
+    assert!(out.join(".lock").exists());
+    let o = sweep(&spec, &out, &["--resume", "--quiet"]);
+    assert_eq!(o.status.code(), Some(0), "{}", err(&o));
+    assert_eq!(case_set(&out).len(), 30);
+}
