@@ -62,63 +62,82 @@ fn peak_memory(cmd: &mut std::process::Command) -> (i32, f64, f64) {
     (code, peak_kib as f64 / 1024.0, t.elapsed().as_secs_f64())
 }
 
-/// Merge, CSV export and plot stream: over synthetic shard directories (4 shards of
-/// valid records of a real spec, ~3 KiB each, as the 10⁶-case campaign of the issue)
-/// of 10⁴ and 10⁵ cases their peak memory stays under 256 MiB at both sizes; the times
-/// are printed (measured, not asserted: the machine is shared).
+/// Synthetic shard directories of `n` cases (4 shards of valid records of a real spec,
+/// ~3 KiB each, as in the 10⁶-case campaign of the issue), merged, exported to CSV and
+/// plotted: the report lines and the peak memory (MiB) of merge, export and plot.
+fn scale_run(n: usize) -> (Vec<String>, [f64; 3]) {
+    let mut report = Vec::new();
+    let d = sweepdir::tmp(&format!("scale-{n}"));
+    let spec = sweepdir::tiny_grid(n / 2);
+    let t = std::time::Instant::now();
+    let shards: Vec<std::path::PathBuf> = (0..4)
+        .map(|i| {
+            let s = d.join(format!("shard-{i}"));
+            synthetic::write_shard(&spec, &s, Some((i, 4)));
+            s
+        })
+        .collect();
+    report.push(format!(
+        "{n} cases: synthetic shards written in {:.1} s",
+        t.elapsed().as_secs_f64()
+    ));
+    let all = d.join("all");
+    let mut merge = std::process::Command::new(sweepdir::BIN);
+    merge.arg("merge").args(&shards).arg("--out").arg(&all);
+    let m = peak_memory(&mut merge);
+    assert_eq!(m.0, 0, "merge of {n} cases failed");
+    let mut export = std::process::Command::new(sweepdir::BIN);
+    export.arg("export").arg(&all).arg("--csv");
+    let e = peak_memory(&mut export);
+    assert_eq!(e.0, 0, "export of {n} cases failed");
+    let csv = std::io::BufReader::new(std::fs::File::open(all.join("results.csv")).unwrap());
+    assert_eq!(std::io::BufRead::lines(csv).count(), n + 1);
+    let mut plot = std::process::Command::new(sweepdir::BIN);
+    plot.arg("plot")
+        .arg(&all)
+        .args(["--x", "speed_rad_s", "--output", "dte_rms_um"]);
+    let p = peak_memory(&mut plot);
+    assert_eq!(p.0, 0, "plot of {n} cases failed");
+    let bytes = std::fs::metadata(all.join(gearsweep::sweep::runner::RESULTS))
+        .unwrap()
+        .len();
+    for (what, r) in [("merge", m), ("export --csv", e), ("plot", p)] {
+        report.push(format!(
+            "{n} cases ({:.0} MB): {what}: {:.2} s, peak {:.1} MiB",
+            bytes as f64 / 1e6,
+            r.2,
+            r.1
+        ));
+        assert!(r.1 <= 256.0, "{what} of {n} cases peaked at {:.1} MiB", r.1);
+    }
+    let _ = std::fs::remove_dir_all(&d);
+    (report, [m.1, e.1, p.1])
+}
+
+/// Merge, CSV export and plot stream: at 10⁴ and 10⁵ cases their peak memory stays
+/// under 256 MiB and does not grow with the count; the times are printed (measured,
+/// not asserted: the machine is shared).
 #[test]
 fn merge_export_and_plot_stream_at_ten_thousand_and_a_hundred_thousand_cases() {
-    let mut report = Vec::new();
-    let mut peaks: Vec<[f64; 3]> = Vec::new();
-    for n in [10_000usize, 100_000] {
-        let d = sweepdir::tmp(&format!("scale-{n}"));
-        let spec = sweepdir::tiny_grid(n / 2);
-        let shards: Vec<std::path::PathBuf> = (0..4)
-            .map(|i| {
-                let s = d.join(format!("shard-{i}"));
-                synthetic::write_shard(&spec, &s, Some((i, 4)));
-                s
-            })
-            .collect();
-        let all = d.join("all");
-        let mut merge = std::process::Command::new(sweepdir::BIN);
-        merge.arg("merge").args(&shards).arg("--out").arg(&all);
-        let m = peak_memory(&mut merge);
-        assert_eq!(m.0, 0, "merge of {n} cases failed");
-        let mut export = std::process::Command::new(sweepdir::BIN);
-        export.arg("export").arg(&all).arg("--csv");
-        let e = peak_memory(&mut export);
-        assert_eq!(e.0, 0, "export of {n} cases failed");
-        let csv_rows = std::fs::read_to_string(all.join("results.csv"))
-            .unwrap()
-            .lines()
-            .count();
-        assert_eq!(csv_rows, n + 1);
-        let mut plot = std::process::Command::new(sweepdir::BIN);
-        plot.arg("plot")
-            .arg(&all)
-            .args(["--x", "speed_rad_s", "--output", "dte_rms_um"]);
-        let p = peak_memory(&mut plot);
-        assert_eq!(p.0, 0, "plot of {n} cases failed");
-        let bytes = std::fs::metadata(all.join(gearsweep::sweep::runner::RESULTS))
-            .unwrap()
-            .len();
-        for (what, r) in [("merge", m), ("export --csv", e), ("plot", p)] {
-            report.push(format!(
-                "{n} cases ({:.0} MB): {what}: {:.2} s, peak {:.1} MiB",
-                bytes as f64 / 1e6,
-                r.2,
-                r.1
-            ));
-            assert!(r.1 <= 256.0, "{what} of {n} cases peaked at {:.1} MiB", r.1);
-        }
-        peaks.push([m.1, e.1, p.1]);
-        let _ = std::fs::remove_dir_all(&d);
-    }
+    let (mut report, small) = scale_run(10_000);
+    let (more, large) = scale_run(100_000);
+    report.extend(more);
     eprintln!("{}", report.join("\n"));
     // Ten times the cases: the peaks grow by the 24-byte-per-case index at most
     // (2.4 MB), nowhere near the 290 MB more of records.
     for k in 0..3 {
-        assert!(peaks[1][k] <= peaks[0][k] + 32.0, "peak grew with the count: {peaks:?}");
+        assert!(
+            large[k] <= small[k] + 32.0,
+            "peak grew with the count: {small:?} → {large:?}"
+        );
     }
+}
+
+/// The 10⁶-case campaign (≈ 3.2 GB of results.jsonl), run by hand for docs/cluster.md:
+/// `cargo test --release --test cluster million -- --ignored --nocapture`.
+#[test]
+#[ignore = "3.2 GB of synthetic shards: run by hand"]
+fn million_cases_by_hand() {
+    let (report, _) = scale_run(1_000_000);
+    eprintln!("{}", report.join("\n"));
 }

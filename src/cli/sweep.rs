@@ -1,5 +1,5 @@
-//! `gearsweep sweep [SPEC] [--out DIR] [--dry-run] [--resume] [--shard i/n] [--yes]
-//! [--backend cpu|gpu|auto] [--quiet]`.
+//! `gearsweep sweep [SPEC] [--out DIR] [--dry-run] [--resume [--retry-failed]] [--shard i/n] [--yes]
+//! [--backend cpu|gpu|auto] [--case-timeout-s S] [--quiet]`.
 //!
 //! Without SPEC: the built-in paper study (spur and helical speed sweeps at both
 //! bearing spacings, 640 and 320 mm) into `./gearsweep-out/` with the paper's figures.

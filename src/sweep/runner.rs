@@ -7,8 +7,11 @@
 //!   appended per batch and flushed + fsynced before the next batch starts.
 //!
 //! A kill loses at most the batch in flight. `resume` skips the cases already in
-//! `results.jsonl`, drops a torn last line (a write cut by the kill) and refuses a
-//! directory written by a spec with another hash.
+//! `results.jsonl`, drops a torn last line (a write cut by the kill), refuses a
+//! directory written by a spec with another hash and any line that is not one case of
+//! this spec and shard (with its line number), and reruns the cases whose failure was
+//! the machine's (`failure_kind: "infrastructure"`; with `retry_failed`, every failed
+//! case). A backend failing mid-batch (a lost GPU) has the batch rerun on the CPU.
 
 use super::cases::{number, Case};
 use super::progress::Progress;
