@@ -141,26 +141,3 @@ fn million_cases_by_hand() {
     let (report, _) = scale_run(1_000_000);
     eprintln!("{}", report.join("\n"));
 }
-
-/// The two corners of the envelope hypercube (configs/sweeps/lhs-envelope.json, 64
-/// samples) whose static start failed although the physics has an answer: a light
-/// load on a large gear-bearing clearance at low speed (the bearing Newton stalled;
-/// the bisection on ε now finds it) and a heavy slow load whose equilibrium lies
-/// beyond 95 % of the clearance (the step guard kept the start from converging). Both
-/// must run, with every journal inside its clearance.
-#[test]
-fn envelope_corners_that_failed_the_static_start_now_run() {
-    let d = sweepdir::tmp("corners");
-    let o = sweepdir::sweep(
-        std::path::Path::new("configs/sweeps/envelope-corners.json"),
-        &d.join("run"),
-        &["--quiet"],
-    );
-    assert_eq!(o.status.code(), Some(0), "{}", sweepdir::err(&o));
-    for r in sweepdir::records(&d.join("run")) {
-        for b in r["outputs"]["bearings"].as_array().unwrap() {
-            let e = b["eccentricity_ratio"].as_f64().unwrap();
-            assert!(e > 0.0 && e < 1.0, "{}: ε = {e}", r["case_id"]);
-        }
-    }
-}

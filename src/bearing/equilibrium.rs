@@ -209,67 +209,11 @@ pub fn static_equilibrium(
             break;
         }
     }
-    // Newton stalled (light loads on large clearances: a shallow, kinked residual of
-    // the cavitated field): fall back on the 1-D problem, which always has an answer
-    // when the film can carry the load at all.
-    by_bisection(solver, w, load_angle, omega, mu, opts, solves).map_err(|_| BearingError::EquilibriumNotFound {
+    Err(BearingError::EquilibriumNotFound {
         bearing: name,
         iterations: opts.max_iterations,
         residual: norm,
         eccentricity: q[0].hypot(q[1]),
-    })
-}
-
-/// The equilibrium by bisection on the eccentricity ratio: [`at_eccentricity`] gives
-/// the load the film carries along `load_angle` at each ε, which grows monotonically
-/// from 0 at the centre; the ε carrying `w` (N) is found to `opts.tolerance` relative.
-/// Fails when even ε = 0.999 carries less than `w` (the journal would touch the wall).
-fn by_bisection(
-    solver: &mut ReynoldsSolver,
-    w: f64,
-    load_angle: f64,
-    omega: f64,
-    mu: f64,
-    opts: &EquilibriumOptions,
-    solves: usize,
-) -> Result<Equilibrium, BearingError> {
-    let carried = |e: &Equilibrium| e.load[0].hypot(e.load[1]);
-    let (mut lo, mut hi) = (0.0f64, 0.999f64);
-    let mut best = at_eccentricity(solver, hi, load_angle, omega, mu)?;
-    let mut total = solves + best.field_solves;
-    if carried(&best) < w {
-        return Err(BearingError::JournalTouchesBearing {
-            bearing: solver.bearing().name.clone(),
-            eccentricity: 1.0,
-        });
-    }
-    for it in 0..200 {
-        let mid = 0.5 * (lo + hi);
-        let e = at_eccentricity(solver, mid, load_angle, omega, mu)?;
-        total += e.field_solves;
-        let f = carried(&e);
-        if f < w {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-        if (f - w).abs() <= opts.tolerance * w || (f - w).abs() < (carried(&best) - w).abs() {
-            best = e;
-        }
-        if (carried(&best) - w).abs() <= opts.tolerance * w {
-            best.newton_iterations = it + 1;
-            best.field_solves = total;
-            return Ok(best);
-        }
-        if hi - lo < 1e-15 {
-            break;
-        }
-    }
-    Err(BearingError::EquilibriumNotFound {
-        bearing: solver.bearing().name.clone(),
-        iterations: 200,
-        residual: (carried(&best) - w).abs() / w,
-        eccentricity: best.eccentricity_ratio,
     })
 }
 
@@ -335,34 +279,6 @@ pub fn at_eccentricity(
         psi1 += d;
     }
     let _ = s0;
-    // The secant stalled (near the wall the angle residual is steep and kinked):
-    // bracket its zero on a scan of the journal angle over a full turn, then bisect.
-    const SCAN: usize = 72;
-    let mut prev: Option<(f64, f64)> = None;
-    for k in 0..=SCAN {
-        let psi = load_angle - PI + 2.0 * PI * k as f64 / SCAN as f64;
-        let (r, _) = eval(solver, psi)?;
-        solves += 1;
-        if let Some((p0, q0)) = prev.filter(|&(_, q0)| q0 * r <= 0.0 && (q0 - r).abs() < PI) {
-            let (mut a, mut b, mut ra) = (p0, psi, q0);
-            for bis in 0..80 {
-                let m = 0.5 * (a + b);
-                let (rm, sm) = eval(solver, m)?;
-                solves += 1;
-                if rm.abs() < 1e-12 || bis == 79 {
-                    let pos = [eccentricity * c * m.cos(), eccentricity * c * m.sin()];
-                    return Ok(finish(solver, pos, sm, omega, mu, it + k + bis, solves));
-                }
-                if ra * rm <= 0.0 {
-                    b = m;
-                } else {
-                    a = m;
-                    ra = rm;
-                }
-            }
-        }
-        prev = Some((psi, r));
-    }
     Err(BearingError::EquilibriumNotFound {
         bearing: name,
         iterations: it,

@@ -131,10 +131,6 @@ fn solve_static(
         let r = y - y_lin - g * fb;
         let jac = SMatrix::<f64, 8, 8>::identity() - g * jf;
         let mut dy = jac.lu().solve(&(-r)).ok_or(DynamicsError::Singular)?;
-        // Converged on the full Newton step (also when the equilibrium itself lies
-        // beyond 95 % of a clearance: a heavily loaded slow journal, where the guard
-        // below halves every step and would never let a scaled step count).
-        let converged = dy.amax() < 1e-10;
         // Keep every journal inside 95% of its clearance.
         let mut scale: f64 = 1.0;
         for b in 0..4 {
@@ -150,7 +146,7 @@ fn solve_static(
         }
         dy *= scale;
         y += dy;
-        if converged {
+        if dy.amax() < 1e-10 && scale == 1.0 {
             let x = x_lin + phi * fb;
             return Ok((x, forces));
         }
