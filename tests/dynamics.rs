@@ -182,7 +182,15 @@ fn history_550(max_newton: usize, steps_per_period: usize) -> (CaseResult, Vec<H
     c.simulation.steps_per_mesh_period = steps_per_period;
     c.simulation.max_newton_iterations = max_newton;
     let spec = CaseSpec::new(&c, 550.0, c.operating.torque_n_m, c.shafts.bearing_spacing_mm);
-    run_batch(&[spec], &mut CpuBackend::new(), &RunOptions { history: true }).remove(0)
+    run_batch(
+        &[spec],
+        &mut CpuBackend::new(),
+        &RunOptions {
+            history: true,
+            ..Default::default()
+        },
+    )
+    .remove(0)
 }
 
 #[test]

@@ -291,7 +291,14 @@ fn run(
     let (r, hist, name) = py
         .detach(|| -> Result<_, SweepError> {
             let mut b = make_backend(choice)?;
-            let (r, hist) = run_case(&CaseSpec { config: cfg }, b.as_mut(), &RunOptions { history });
+            let (r, hist) = run_case(
+                &CaseSpec { config: cfg },
+                b.as_mut(),
+                &RunOptions {
+                    history,
+                    ..Default::default()
+                },
+            );
             Ok((r, hist, b.name()))
         })
         .map_err(|e| sweep_error(&e))?;
@@ -410,6 +417,8 @@ fn sweep(
                 shard,
                 resume,
                 backend: choice,
+                retry_failed: false,
+                case_timeout_s: None,
             };
             let mode = if progress {
                 ProgressMode::Auto {

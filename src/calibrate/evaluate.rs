@@ -393,7 +393,20 @@ pub fn dynamic_generation(
         }
     }
     if !specs.is_empty() {
-        let results: Vec<Result<CaseResult, String>> = crate::sweep::runner::guarded_batch(&specs, backend);
+        let name = backend.name();
+        let ids: Vec<String> = (0..specs.len()).map(|i| format!("calibration case {i}")).collect();
+        let ids: Vec<&str> = ids.iter().map(String::as_str).collect();
+        let results: Vec<Result<CaseResult, String>> = crate::sweep::runner::guarded_batch(
+            &specs,
+            &ids,
+            backend,
+            &name,
+            &crate::dynamics::RunOptions::default(),
+            &crate::sweep::faults::Faults::default(),
+        )
+        .into_iter()
+        .map(|(r, _)| r)
+        .collect();
         for ((ci, pi, si), r) in owner.into_iter().zip(results) {
             if let (Ok(runs), Ok(r)) = (&mut out[ci], r) {
                 if r.status == "ok" {

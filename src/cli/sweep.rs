@@ -1,5 +1,5 @@
-//! `gearsweep sweep [SPEC] [--out DIR] [--dry-run] [--resume] [--shard i/n] [--yes]
-//! [--backend cpu|gpu|auto] [--quiet]`.
+//! `gearsweep sweep [SPEC] [--out DIR] [--dry-run] [--resume [--retry-failed]] [--shard i/n] [--yes]
+//! [--backend cpu|gpu|auto] [--case-timeout-s S] [--quiet]`.
 //!
 //! Without SPEC: the built-in paper study (spur and helical speed sweeps at both
 //! bearing spacings, 640 and 320 mm) into `./gearsweep-out/` with the paper's figures.
@@ -97,6 +97,14 @@ pub struct Args {
     /// part of the spec, so of its hash.
     #[arg(long)]
     mesh_periods: Option<usize>,
+    /// With --resume: rerun the cases recorded as failed for a reason of the case too
+    /// (infrastructure failures, such as a lost GPU, are rerun by every resume).
+    #[arg(long)]
+    retry_failed: bool,
+    /// Wall-time limit of one case (s): a case still running after this long is
+    /// recorded as failed with the reason, and the sweep goes on.
+    #[arg(long)]
+    case_timeout_s: Option<f64>,
     /// No progress output.
     #[arg(long)]
     quiet: bool,
@@ -116,6 +124,12 @@ pub struct Args {
 /// Runs `gearsweep sweep`.
 pub fn run(a: Args) -> Result<ExitCode> {
     let backend: BackendChoice = a.backend.parse()?;
+    if let Some(t) = a.case_timeout_s.filter(|t| !(t.is_finite() && *t > 0.0)) {
+        anyhow::bail!("--case-timeout-s = {t}: must be a positive number of seconds");
+    }
+    if a.retry_failed && !a.resume {
+        anyhow::bail!("--retry-failed reruns failed cases of an existing directory: pass --resume too");
+    }
     if let Some(name) = &a.adapter {
         // Read by the backend factory (`AdapterChoice::any`); set before any thread starts work.
         std::env::set_var("GEARSWEEP_ADAPTER", name);
@@ -185,6 +199,8 @@ pub fn run(a: Args) -> Result<ExitCode> {
             resume: a.resume,
             batch_size: a.batch_size.unwrap_or_else(|| default_batch_size(sweep)),
             backend,
+            retry_failed: a.retry_failed,
+            case_timeout_s: a.case_timeout_s,
         };
         if !a.quiet {
             eprintln!(
@@ -200,6 +216,15 @@ pub fn run(a: Args) -> Result<ExitCode> {
         if !a.quiet {
             if s.dropped_torn_line {
                 eprintln!("  dropped a torn last line (the previous run was killed mid-write)");
+            }
+            if s.retried > 0 {
+                eprintln!("  reran {} cases that had failed before", s.retried);
+            }
+            if s.rerun_on_cpu > 0 {
+                eprintln!(
+                    "  {} cases were rerun on the CPU after the backend failed",
+                    s.rerun_on_cpu
+                );
             }
             eprintln!(
                 "  {} cases: {} run now, {} already done; {} failed in total; {:.1} s on {}",
@@ -493,6 +518,7 @@ fn case_result(o: &Value) -> Option<CaseResult> {
         halvings: o["halvings"].as_u64().unwrap_or(0) as usize,
         wall_time_s: f(&o["wall_time_s"]),
         status: o["status"].as_str().unwrap_or("").to_string(),
+        infrastructure_failure: false,
         warnings: o["warnings"]
             .as_array()
             .map(|w| w.iter().filter_map(|x| x.as_str().map(String::from)).collect())

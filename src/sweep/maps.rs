@@ -3,7 +3,6 @@
 //! one axis (max, mean and min over the others). Axes with many distinct values
 //! (Latin hypercubes) are binned.
 
-use super::export::load_lines;
 use super::spec::lookup;
 use super::SweepError;
 use crate::plot::{register_font, write_figure, Panel, Series};
@@ -174,7 +173,7 @@ fn colour(t: f64) -> RGBColor {
 
 /// Draws the map (or line plot) of `req` from the results in `dir` to `out_stem`.png/.svg.
 pub fn plot(dir: &Path, req: &MapRequest, out_stem: &Path) -> Result<MapSummary, SweepError> {
-    let (m, lines) = load_lines(dir)?;
+    let m = super::runner::Manifest::read(dir)?;
     let sweep = m.sweep(dir)?;
     let paths = sweep.paths.clone();
     let ix = resolve_axis(&paths, "--x", &req.x)?;
@@ -193,26 +192,43 @@ pub fn plot(dir: &Path, req: &MapRequest, out_stem: &Path) -> Result<MapSummary,
         None => None,
     };
     // (x, y, value) of the ok cases with a finite output.
+    // Streamed: memory holds these points (24 bytes per case), not the records.
     let mut pts: Vec<(f64, f64, f64)> = Vec::new();
     let mut known = false;
-    for l in &lines {
+    let mut seen = vec![false; sweep.count];
+    let mut with_outputs: Option<Value> = None;
+    let (mut n_in_dir, mut n_failed) = (0usize, 0usize);
+    super::records::scan(&dir.join(super::runner::RESULTS), |line| {
+        let l = &line.value;
+        let i = l["index"].as_u64().unwrap_or(u64::MAX) as usize;
+        if i >= seen.len() || std::mem::replace(&mut seen[i], true) {
+            return Ok(());
+        }
+        n_in_dir += 1;
+        if l["status"] != "ok" {
+            n_failed += 1;
+        }
         let out = lookup(&l["outputs"], &req.output);
         if out.is_some() {
             known = true;
         }
+        if with_outputs.is_none() && !l["outputs"].is_null() {
+            with_outputs = Some(l.clone());
+        }
         if l["status"] != "ok" {
-            continue;
+            return Ok(());
         }
         let Some(v) = out.and_then(Value::as_f64).filter(|v| v.is_finite()) else {
-            continue;
+            return Ok(());
         };
         let x = l["inputs"][&paths[ix]].as_f64().unwrap_or(f64::NAN);
         let y = iy.map_or(0.0, |iy| l["inputs"][&paths[iy]].as_f64().unwrap_or(f64::NAN));
         pts.push((x, y, v));
-    }
+        Ok(())
+    })?;
     if !known {
         let mut keys = Vec::new();
-        if let Some(l) = lines.iter().find(|l| !l["outputs"].is_null()) {
+        if let Some(l) = &with_outputs {
             let mut flat = Vec::new();
             super::export::flatten_numbers("", &l["outputs"], &mut flat);
             keys = flat
@@ -242,7 +258,7 @@ pub fn plot(dir: &Path, req: &MapRequest, out_stem: &Path) -> Result<MapSummary,
     if let Some(parent) = out_stem.parent().filter(|p| !p.as_os_str().is_empty()) {
         std::fs::create_dir_all(parent).map_err(|e| SweepError::io(parent, e))?;
     }
-    let caption = map_caption(&m, &lines, pts.len());
+    let caption = map_caption(&m, n_in_dir, n_failed, pts.len());
     let bx = Binning::new(&pts.iter().map(|p| p.0).collect::<Vec<_>>());
     let title = format!(
         "{}: {} ({} over the other axes)",
@@ -342,8 +358,7 @@ struct Heat {
 
 /// The caption of a map: which cases it holds (a shard's share, failed and null ones),
 /// the spec, the backend.
-fn map_caption(m: &super::Manifest, lines: &[Value], used: usize) -> Vec<String> {
-    let failed = lines.iter().filter(|l| l["status"] != "ok").count();
+fn map_caption(m: &super::Manifest, in_dir: usize, failed: usize, used: usize) -> Vec<String> {
     let shard = m.shard.map_or(String::new(), |s| {
         format!(
             " — shard {}/{}: this directory holds 1/{} of the spec's cases",
@@ -355,8 +370,8 @@ fn map_caption(m: &super::Manifest, lines: &[Value], used: usize) -> Vec<String>
             "{} of {} cases drawn ({} in this directory, {failed} failed, {} without a finite value){shard}",
             used,
             m.cases,
-            lines.len(),
-            (lines.len() - failed).saturating_sub(used)
+            in_dir,
+            (in_dir - failed).saturating_sub(used)
         ),
         format!(
             "spec `{}` (hash {}), backend {}; grey cells: no data (no case, failed, or null)",
