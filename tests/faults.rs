@@ -225,8 +225,10 @@ fn hand_edited_results_are_refused_by_resume_and_merge_with_the_line_number() {
 #[test]
 fn failing_panicking_and_slow_cases_are_recorded_with_the_reason_and_the_sweep_goes_on() {
     let d = tmp("bad-cases");
-    // Extreme but valid inputs: no lift at 0.01 rad/s, 10⁷ N·m, a 1 µm clearance
-    // (thermal runaway), 10⁵ rad/s; and one case 2000× longer than the others.
+    // Extreme but valid inputs: no lift at 0.01 rad/s, 10⁷ N·m, a 4 µm clearance
+    // (c/R = 0.11 ‰, just inside the physical range of src/config/plausibility.rs:
+    // thermal runaway), 3800 rad/s (a pitch-line velocity of 198 m/s, just inside the
+    // physical range); and one case 2000× longer than the others.
     let spec = write_spec(
         &d,
         "spec.json",
@@ -236,9 +238,9 @@ fn failing_panicking_and_slow_cases_are_recorded_with_the_reason_and_the_sweep_g
                 {"operating.speed_rad_s": 300},
                 {"operating.speed_rad_s": 0.01},
                 {"operating.torque_n_m": 1e7},
-                {"bearings.pinion.radial_clearance_um": 1},
+                {"bearings.pinion.radial_clearance_um": 4},
                 {"operating.speed_rad_s": 400},
-                {"operating.speed_rad_s": 1e5},
+                {"operating.speed_rad_s": 3800},
                 {"simulation.mesh_periods": 8000},
                 {"operating.speed_rad_s": 500}
             ]}),
@@ -310,10 +312,12 @@ fn a_device_lost_mid_batch_reruns_the_batch_on_the_cpu_and_records_who_ran_each_
     let (spec, full) = reference(&d);
     let want = case_set(&full);
     let out = d.join("run");
-    // The twin executor behind the GPU backend's interface works for 40 submissions
-    // (the first batch of 3 and part of the second), then its device is lost.
+    // The twin executor behind the GPU backend's interface works for 250 submissions,
+    // then its device is lost: one batch of 3 of these cases takes ≈ 150 (64 steps ×
+    // ≈ 2.3 Newton iterations, one submission each, measured 2026-12-15), so the loss
+    // falls in the second batch; the assertions below check that it did.
     let o = sweep_cmd(&spec, &out, &["--backend", "gpu", "--batch-size", "3"])
-        .env("GEARSWEEP_INJECT_FAULTS", "device-lost-after=40")
+        .env("GEARSWEEP_INJECT_FAULTS", "device-lost-after=250")
         .output()
         .unwrap();
     let e = err(&o);
