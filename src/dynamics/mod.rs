@@ -8,6 +8,7 @@ pub mod integrator;
 pub mod model;
 pub mod reduction;
 pub mod results;
+pub mod shared_setup;
 pub mod static_start;
 
 pub use integrator::{run_batch, run_case, RunOptions};

@@ -83,7 +83,15 @@ impl CaseModel {
         let (kbar, _) = mesh.averaged_matrices(64).map_err(crate::Error::from)?;
         let n = rig.dof_count();
         let zeta = cfg.simulation.modal_damping_ratio;
-        let mut damping = rig.damping_matrix(&kbar, zeta).map_err(crate::Error::from)?;
+        // C of (M, K_S + K̄_M + K_C, ζ) does not depend on the speed: shared across a sweep.
+        let ksub = rig.subsystem_stiffness(&kbar);
+        let modal = super::shared_setup::modal_damping()
+            .get_or_compute(super::shared_setup::Key::new(&[&rig.mass, &ksub], &[zeta]), || {
+                crate::shaft::damping::modal_damping(&rig.mass, &ksub, zeta)
+            })
+            .map_err(crate::Error::from)?;
+        drop(ksub);
+        let mut damping = (*modal).clone();
         damping += &rig.gyroscopic * speed;
         let stiffness = &rig.stiffness_shafts + &rig.stiffness_couplings;
 

@@ -52,7 +52,11 @@ impl Reduced {
         let mii = sub(&model.mass, &interior, &interior);
         let chol = kii.clone().cholesky().ok_or(DynamicsError::Singular)?;
         let psi = -chol.solve(&kib);
-        let modes = generalized_eigen(&mii, &kii)?;
+        // The modes of (M_ii, K_ii) do not depend on the speed: shared across a sweep.
+        let modes = super::shared_setup::interface_modes()
+            .get_or_compute(super::shared_setup::Key::new(&[&mii, &kii], &[]), || {
+                generalized_eigen(&mii, &kii)
+            })?;
         let cutoff = (2.0 * std::f64::consts::PI * cutoff_hz).powi(2);
         let r = modes
             .eigenvalues
