@@ -312,7 +312,8 @@ impl CaseRun {
         self.y_prev = V20::from_fn(|i, _| self.x[i]);
         // Predictor: constant-velocity extrapolation of the nonlinear DOFs.
         self.y = V20::from_fn(|i, _| self.x[i] + dt * self.v[i]);
-        self.slices = self.model.mesh.slices_at(t1 / self.model.mesh_period());
+        let xi = t1 / self.model.mesh_period();
+        self.model.mesh.slices_at_into(xi, &mut self.slices);
         if let Some(k_mean) = self.constant_mesh {
             let cb2 = self.model.mesh.geometry.base_helix_angle.cos().powi(2);
             let total: f64 = self.slices.iter().map(|s| s.stiffness * cb2).sum();
@@ -443,13 +444,18 @@ impl CaseRun {
         // f at the final y, linearised from the last evaluation.
         let f = self.f + self.jf * self.last_dy;
         // X_{n+1} = S⁻¹b + Φ f (rhs holds S⁻¹b).
-        let mut x1 = self.rhs.clone();
-        x1.gemv(1.0, &st.phi, &DVector::from_column_slice(f.as_slice()), 1.0);
-        let a_new = (&x1 - &self.x) * a0 - &self.v * (4.0 / dt) - &self.a;
-        let v_new = (&x1 - &self.x) * a1 - &self.v;
-        self.x = x1;
-        self.v = v_new;
-        self.a = a_new;
+        // In place, with the same operations in the same order as
+        // A = (X₁ − X) a0 − V (4/dt) − A and V = (X₁ − X) a1 − V (no allocation per step).
+        let x1 = &mut self.scratch;
+        x1.copy_from(&self.rhs);
+        x1.gemv(1.0, &st.phi, &f, 1.0);
+        let c_v = 4.0 / dt;
+        for i in 0..x1.len() {
+            let d = x1[i] - self.x[i];
+            self.a[i] = d * a0 - self.v[i] * c_v - self.a[i];
+            self.v[i] = d * a1 - self.v[i];
+        }
+        std::mem::swap(&mut self.x, &mut self.scratch);
         self.time += dt;
         if record {
             self.close_step(self.iterations);
@@ -475,7 +481,12 @@ impl CaseRun {
         let z1 = self.model.rig.teeth[0] as i64;
         let cb = self.model.mesh.geometry.base_helix_angle.cos();
         let mut total = 0.0;
-        let mut gauge_r = vec![0.0; self.gauges.len()];
+        // The per-step rows are kept only with a history (no allocation otherwise).
+        let mut gauge_r = if self.record_history {
+            vec![0.0; self.gauges.len()]
+        } else {
+            Vec::new()
+        };
         for s in &self.slices {
             // Load of the slice (N), zero when it is open.
             let d = s.v.dot(&ym) - s.gap;
@@ -489,13 +500,15 @@ impl CaseRun {
                 self.acc.gauge_seen[g] = true;
                 if w > 0.0 {
                     let r = stress_ratio(&self.model.mesh, &self.section, s.s, w * cb);
-                    gauge_r[g] = r;
+                    if let Some(x) = gauge_r.get_mut(g) {
+                        *x = r;
+                    }
                     self.acc.r_max[g] = self.acc.r_max[g].max(r);
                 }
             }
         }
         self.acc.mesh_force_max = self.acc.mesh_force_max.max(total);
-        let mut journals = Vec::with_capacity(8);
+        let mut journals = Vec::with_capacity(if self.record_history { 8 } else { 0 });
         for b in 0..4 {
             let c = self.model.bearings[b].clearance;
             let p = [
@@ -506,8 +519,10 @@ impl CaseRun {
             self.acc.min_film[b] = self.acc.min_film[b].min(c * (1.0 - e));
             let s0 = self.stat.journals[b];
             self.acc.orbit[b] = self.acc.orbit[b].max((p[0] - s0[0]).hypot(p[1] - s0[1]));
-            journals.push(p[0] * 1e6);
-            journals.push(p[1] * 1e6);
+            if self.record_history {
+                journals.push(p[0] * 1e6);
+                journals.push(p[1] * 1e6);
+            }
         }
         if self.record_history {
             self.acc.history.push(HistoryRow {
@@ -789,31 +804,36 @@ pub fn run_batch(
 
     let total = runs.iter().flatten().map(|c| c.total_steps).max().unwrap_or(0);
     let max_newton = runs.iter().flatten().map(|c| c.max_newton).max().unwrap_or(0);
+    // Per-iteration lists, reused across iterations and steps (no allocation per step).
+    let mut idx: Vec<usize> = Vec::with_capacity(runs.len());
+    let mut slots: Vec<usize> = Vec::with_capacity(4 * runs.len());
+    let mut queries: Vec<BearingQuery> = Vec::with_capacity(4 * runs.len());
+    let mut answers: Vec<Result<BearingAnswer, BearingError>> = Vec::with_capacity(4 * runs.len());
+    let mut mesh_a: Vec<MeshAnswer> = Vec::with_capacity(runs.len());
     for _ in 0..total {
         runs.par_iter_mut()
             .flatten()
             .filter(|c| c.running())
             .for_each(|c| c.prepare(0));
         for _ in 0..max_newton {
-            let idx: Vec<usize> = (0..runs.len())
-                .filter(|&i| {
-                    runs[i]
-                        .as_ref()
-                        .is_some_and(|c| c.running() && !c.converged && c.iterations < c.max_newton)
-                })
-                .collect();
+            idx.clear();
+            idx.extend((0..runs.len()).filter(|&i| {
+                runs[i]
+                    .as_ref()
+                    .is_some_and(|c| c.running() && !c.converged && c.iterations < c.max_newton)
+            }));
             if idx.is_empty() {
                 break;
             }
-            let mut slots = Vec::with_capacity(4 * idx.len());
-            let mut queries = Vec::with_capacity(4 * idx.len());
+            slots.clear();
+            queries.clear();
             for &i in &idx {
                 let c = runs[i].as_ref().expect("listed");
                 slots.extend((0..4).map(|b| 4 * i + b));
                 queries.extend(c.bearing_queries(0));
             }
-            let mut answers: Vec<Result<BearingAnswer, BearingError>> =
-                (0..queries.len()).map(|_| Ok(BearingAnswer::default())).collect();
+            answers.clear();
+            answers.resize_with(queries.len(), || Ok(BearingAnswer::default()));
             let mesh_q: Vec<MeshQuery<'_>> = idx
                 .iter()
                 .map(|&i| {
@@ -824,7 +844,8 @@ pub fn run_batch(
                     }
                 })
                 .collect();
-            let mut mesh_a = vec![MeshAnswer::default(); idx.len()];
+            mesh_a.clear();
+            mesh_a.resize(idx.len(), MeshAnswer::default());
             // One call for both kernels (bearings, then mesh): one submission on a batch backend.
             backend.evaluate(&slots, &queries, &mut answers, &mesh_q, &mut mesh_a);
             drop(mesh_q);

@@ -236,6 +236,15 @@ impl MeshModel {
 
     /// All slices lying on the path of contact at mesh position ξ (mesh periods).
     pub fn slices_at(&self, xi: f64) -> Vec<Slice> {
+        let mut out = Vec::new();
+        self.slices_at_into(xi, &mut out);
+        out
+    }
+
+    /// [`MeshModel::slices_at`] into `out` (cleared first), reusing its storage: the
+    /// integrator's step loop calls it once per time step.
+    pub fn slices_at_into(&self, xi: f64, out: &mut Vec<Slice>) {
+        out.clear();
         let geo = &self.geometry;
         let b = geo.common_face_width;
         let dz = self.slice_width();
@@ -244,7 +253,6 @@ impl MeshModel {
         let span = geo.transverse_contact_ratio + geo.overlap_ratio;
         let m_lo = (xi - span).ceil() as i64 - 1;
         let m_hi = xi.floor() as i64 + 1;
-        let mut out = Vec::new();
         for m in m_lo..=m_hi {
             for j in 0..self.slices {
                 let z = -0.5 * b + (j as f64 + 0.5) * dz;
@@ -265,7 +273,6 @@ impl MeshModel {
                 });
             }
         }
-        out
     }
 
     /// Quasi-static load distribution of rigid gears on fixed axes at position ξ under
