@@ -242,6 +242,8 @@ fn memory_per_case(cfgs: &[gearsweep::config::RigConfig], backend: BackendChoice
             })
             .collect();
         let mut b = make_backend(backend).ok()?;
+        // Each batch from empty shared set-up caches, as a sweep starts.
+        gearsweep::dynamics::shared_setup::clear();
         let _ = run_batch(&specs, b.as_mut(), &RunOptions::default());
         peaks[k] = memory()?.0 as f64;
     }

@@ -5,22 +5,21 @@
 //! cut-off (which selects how many of the cached modes are kept) — so a speed sweep
 //! solves them once per rig and torque.
 //!
-//! Each cache is keyed by the exact bits of everything its eigenproblem reads (the
-//! matrices and the damping factor), not by a config: a hit returns the value the
-//! same computation produced before, so results are bit-identical with and without
-//! sharing. A 64-bit hash selects the candidate entry; the stored key is compared in
-//! full. The caches are bounded (least recently used out), process-wide and
+//! Each cache is keyed by a 128-bit digest of the bits of everything its eigenproblem
+//! reads (the matrices and the damping factor), not by a config: a hit returns the
+//! value the same computation produced before, so results are bit-identical with and
+//! without sharing. The caches are bounded (least recently used out), process-wide and
 //! thread-safe (rayon builds the cases of a batch in parallel; two threads that miss
 //! at once both compute, and the first insert wins).
 
 use nalgebra::DMatrix;
 use std::collections::VecDeque;
-use std::hash::{Hash, Hasher};
+use std::hash::Hasher;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 
-/// Entries kept per cache: one entry is about 3 MB at n ≈ 344 (the key's two n × n
-/// matrices and the value), so the two caches hold at most ≈ 25 MB.
+/// Entries kept per cache: one entry is one n × n matrix, ≈ 0.9 MB at n ≈ 344, so the
+/// two caches hold at most ≈ 7 MB.
 pub const CAPACITY: usize = 4;
 
 static SHARING: AtomicBool = AtomicBool::new(true);
@@ -36,33 +35,34 @@ pub fn sharing() -> bool {
     SHARING.load(Ordering::SeqCst)
 }
 
-/// The exact key of a computation: the shapes and bits of its inputs.
-#[derive(Debug, Clone, PartialEq, Eq, Hash)]
-pub struct Key(Vec<u64>);
+/// The key of a computation: a 128-bit digest (two SipHash-1-3 streams with distinct
+/// prefixes) of the shapes and bits of its inputs. Only the digest is stored (an entry
+/// keeps no copy of its n × n inputs); two different inputs share a key with a
+/// probability of about 2⁻¹²⁸ per pair.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct Key([u64; 2]);
 
 impl Key {
     /// Key of the matrices `mats` (shape and every entry's bits) and the scalars `scalars`.
     pub fn new(mats: &[&DMatrix<f64>], scalars: &[f64]) -> Self {
-        let len: usize = mats.iter().map(|m| m.len() + 2).sum::<usize>() + scalars.len();
-        let mut v = Vec::with_capacity(len);
-        for m in mats {
-            v.push(m.nrows() as u64);
-            v.push(m.ncols() as u64);
-            v.extend(m.iter().map(|x| x.to_bits()));
+        let mut h = [0u64, 1].map(|seed| {
+            let mut h = std::collections::hash_map::DefaultHasher::new();
+            h.write_u64(0x6765_6172_7377_6565 ^ seed);
+            h
+        });
+        for h in &mut h {
+            for m in mats {
+                h.write_usize(m.nrows());
+                h.write_usize(m.ncols());
+                m.iter().for_each(|x| h.write_u64(x.to_bits()));
+            }
+            scalars.iter().for_each(|x| h.write_u64(x.to_bits()));
         }
-        v.extend(scalars.iter().map(|x| x.to_bits()));
-        Key(v)
-    }
-
-    fn hash64(&self) -> u64 {
-        let mut h = std::collections::hash_map::DefaultHasher::new();
-        self.hash(&mut h);
-        h.finish()
+        Key(h.map(|h| h.finish()))
     }
 }
 
 struct Entry<V> {
-    hash: u64,
     key: Key,
     value: Arc<V>,
 }
@@ -87,29 +87,27 @@ impl<V> SetupCache<V> {
         if !sharing() {
             return compute().map(Arc::new);
         }
-        let hash = key.hash64();
-        if let Some(v) = self.lookup(hash, &key) {
+        if let Some(v) = self.lookup(&key) {
             return Ok(v);
         }
         let value = Arc::new(compute()?);
         let mut entries = self.entries.lock().unwrap_or_else(|e| e.into_inner());
-        if let Some(i) = entries.iter().position(|e| e.hash == hash && e.key == key) {
+        if let Some(i) = entries.iter().position(|e| e.key == key) {
             return Ok(entries[i].value.clone());
         }
         if entries.len() >= CAPACITY {
             entries.pop_back();
         }
         entries.push_front(Entry {
-            hash,
             key,
             value: value.clone(),
         });
         Ok(value)
     }
 
-    fn lookup(&self, hash: u64, key: &Key) -> Option<Arc<V>> {
+    fn lookup(&self, key: &Key) -> Option<Arc<V>> {
         let mut entries = self.entries.lock().unwrap_or_else(|e| e.into_inner());
-        let i = entries.iter().position(|e| e.hash == hash && &e.key == key)?;
+        let i = entries.iter().position(|e| &e.key == key)?;
         let e = entries.remove(i)?;
         let v = e.value.clone();
         entries.push_front(e);
