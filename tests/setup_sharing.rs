@@ -19,7 +19,14 @@ fn sweep() -> Vec<(CaseResult, Vec<HistoryRow>)> {
         .iter()
         .map(|&(w, tq)| CaseSpec::new(&c, w, tq, s))
         .collect();
-    let mut out = run_batch(&specs, &mut CpuBackend::new(), &RunOptions { history: true });
+    let mut out = run_batch(
+        &specs,
+        &mut CpuBackend::new(),
+        &RunOptions {
+            history: true,
+            ..Default::default()
+        },
+    );
     for (r, _) in &mut out {
         assert_eq!(r.status, "ok", "case at {} rad/s: {}", r.speed_rad_s, r.status);
         r.wall_time_s = 0.0;
