@@ -225,3 +225,22 @@ fn schema_describes_every_key_of_the_shipped_configs() {
         }
     }
 }
+
+/// The README's main job runs the paper study on the calibrated rigs; `--table-faithful`
+/// runs it on the table-faithful ones into `gearsweep-out/table-faithful/` (issue 12).
+/// Checked on the dry run, which names each study's spec and folder.
+#[test]
+fn paper_study_runs_the_calibrated_rigs_unless_table_faithful() {
+    let run = |args: &[&str]| {
+        let (code, out, err) = gearsweep(args);
+        assert_eq!(code, 0, "{err}");
+        out + &err
+    };
+    let calibrated = run(&["sweep", "--dry-run"]);
+    assert!(calibrated.contains("sweep `paper-fig4-spur-calibrated`"), "{calibrated}");
+    assert!(calibrated.contains("sweep `paper-helical-calibrated`"), "{calibrated}");
+    assert!(calibrated.contains("gearsweep-out/spur"), "{calibrated}");
+    let faithful = run(&["sweep", "--dry-run", "--table-faithful"]);
+    assert!(faithful.contains("sweep `paper-fig4-spur`"), "{faithful}");
+    assert!(faithful.contains("gearsweep-out/table-faithful/helical"), "{faithful}");
+}
