@@ -237,7 +237,10 @@ fn paper_study_runs_the_calibrated_rigs_unless_table_faithful() {
         out + &err
     };
     let calibrated = run(&["sweep", "--dry-run"]);
-    assert!(calibrated.contains("sweep `paper-fig4-spur-calibrated`"), "{calibrated}");
+    assert!(
+        calibrated.contains("sweep `paper-fig4-spur-calibrated`"),
+        "{calibrated}"
+    );
     assert!(calibrated.contains("sweep `paper-helical-calibrated`"), "{calibrated}");
     assert!(calibrated.contains("gearsweep-out/spur"), "{calibrated}");
     let faithful = run(&["sweep", "--dry-run", "--table-faithful"]);
