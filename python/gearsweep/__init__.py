@@ -31,7 +31,7 @@ __version__ = _native.__version__
 __all__ = [
     "Rig", "Record", "Result", "ConfigError", "CaseFailed", "GearsweepError",
     "load_config", "geometry", "mesh", "modes", "bearing", "run", "speed_sweep",
-    "sweep", "load_results", "export_csv", "export_parquet",
+    "sweep", "load_results", "export_csv", "export_parquet", "calibrate",
 ]
 
 PathLike = Union[str, "os.PathLike[str]"]
@@ -304,6 +304,40 @@ def sweep(spec_or_path: Union[PathLike, Mapping[str, Any]], out: Optional[PathLi
     df.attrs["summary"] = json.loads(summary)
     df.attrs["dir"] = outdir
     return df
+
+
+def calibrate(spec_path: PathLike, out: Optional[PathLike] = None, *, resume: bool = False,
+              backend: str = "auto", progress: bool = True, figures: bool = True) -> Record:
+    """``gearsweep calibrate SPEC --out DIR``: identifies a rig's unknowns within the
+    bounds of a calibration spec (a JSON file; see ``docs/calibration.md``) with the CLI's
+    library call, into the same files: ``DIR/candidates.jsonl`` (every candidate,
+    resumable), ``DIR/calibrated.json`` (the config with a ``calibration`` provenance
+    block), ``DIR/report.json`` and ``report.md`` (misfit per target, identifiability per
+    parameter), figures.
+
+    Args:
+        out: result folder; ``gearsweep-out/calibrate/<spec name>`` by default.
+        resume: continue a calibration in ``out`` (candidates already logged are not rerun).
+        backend: ``"cpu"``, ``"gpu"`` or ``"auto"`` for the dynamic runs.
+        progress: progress on stderr.
+        figures: write ``convergence`` and ``runups`` (PNG + SVG).
+
+    Returns the result as a :class:`Record`: ``best`` (``values`` in the parameters'
+    units, in spec order, ``misfit`` as a weighted mean square in tolerances, per-target
+    outcomes), ``convergence``, ``identifiability`` (per parameter), ``evaluated``,
+    ``dynamic_cases_run``, ``wall_s``, ``backend``; plus ``dir`` and ``calibrated`` (the
+    calibrated config as a :class:`Rig`). Bad specs raise :class:`GearsweepError` naming
+    the key and the value.
+    """
+    result, outdir = _native.calibrate(os.fspath(spec_path), None if out is None else os.fspath(out), resume,
+                                       backend, progress, figures)
+    r = json.loads(result)
+    r["dir"] = outdir
+    rec = Record(r)
+    calibrated = Path(outdir) / "calibrated.json"
+    if calibrated.exists():
+        dict.__setitem__(rec, "calibrated", load_config(calibrated))
+    return rec
 
 
 def load_results(dir: PathLike, *, arrow: Optional[bool] = None) -> pd.DataFrame:

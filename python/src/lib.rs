@@ -377,6 +377,46 @@ fn export_csv(dir: PathBuf, out: PathBuf) -> PyResult<usize> {
     gearsweep::sweep::export::export_csv(&dir, &out).map_err(|e| sweep_error(&e))
 }
 
+/// `gearsweep calibrate SPEC [--out DIR] [--resume] [--backend B] [--no-plots]` on the
+/// same library call and files (`candidates.jsonl`, `calibrated.json`, `report.json`,
+/// `report.md`, figures). Returns the calibration result as JSON (best candidate,
+/// convergence, identifiability per parameter) and the result folder.
+#[pyfunction]
+#[pyo3(signature = (spec, out=None, resume=false, backend="auto", progress=true, figures=true))]
+fn calibrate(
+    py: Python<'_>,
+    spec: PathBuf,
+    out: Option<PathBuf>,
+    resume: bool,
+    backend: &str,
+    progress: bool,
+    figures: bool,
+) -> PyResult<(String, String)> {
+    use gearsweep::calibrate::{self as cal_mod, CalibrateOptions, Calibration};
+    let choice = backend_choice(backend)?;
+    let cal = Calibration::load(&spec).map_err(|e| sweep_error(&e))?;
+    let dir = out.unwrap_or_else(|| cal_mod::default_dir(&cal));
+    let opts = CalibrateOptions {
+        dir: dir.clone(),
+        resume,
+        backend: choice,
+        figures,
+    };
+    let r = py
+        .detach(|| {
+            let mode = if progress {
+                ProgressMode::Auto {
+                    interval: Duration::from_secs(10),
+                }
+            } else {
+                ProgressMode::Quiet
+            };
+            cal_mod::run(&cal, &opts, &mut Progress::new(mode))
+        })
+        .map_err(|e| sweep_error(&e))?;
+    Ok((to_json(&r)?, dir.display().to_string()))
+}
+
 /// `gearsweep sweep SPEC --out DIR [--resume] [--backend B] [--shard i/n] [--yes]` on the
 /// same runner and files. `spec` is JSON text (relative base paths from `spec_dir`).
 /// Ctrl-C stops after the batch in flight (its cases are written) and raises
@@ -473,5 +513,6 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(export_parquet, m)?)?;
     m.add_function(wrap_pyfunction!(export_csv, m)?)?;
     m.add_function(wrap_pyfunction!(sweep, m)?)?;
+    m.add_function(wrap_pyfunction!(calibrate, m)?)?;
     Ok(())
 }
