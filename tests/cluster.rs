@@ -131,13 +131,15 @@ fn merge_export_and_plot_stream_at_ten_thousand_and_a_hundred_thousand_cases() {
             "peak grew with the count: {small:?} → {large:?}"
         );
     }
-}
-
-/// The 10⁶-case campaign (≈ 3.2 GB of results.jsonl), run by hand for docs/cluster.md:
-/// `cargo test --release --test cluster million -- --ignored --nocapture`.
-#[test]
-#[ignore = "3.2 GB of synthetic shards: run by hand"]
-fn million_cases_by_hand() {
-    let (report, _) = scale_run(1_000_000);
-    eprintln!("{}", report.join("\n"));
+    // The 10⁶-case campaign of docs/cluster.md (≈ 3.2 GB of results.jsonl) is the same
+    // run at a count given by hand: GEARSWEEP_SCALE_CASES=1000000 cargo test --release
+    // --test cluster -- --nocapture (its peaks must stay under the same bound).
+    if let Some(n) = std::env::var("GEARSWEEP_SCALE_CASES").ok().and_then(|v| v.parse().ok()) {
+        let (report, peaks) = scale_run(n);
+        eprintln!("{}", report.join("\n"));
+        assert!(
+            peaks.iter().all(|&p| p <= 256.0),
+            "peak above 256 MiB at {n} cases: {peaks:?}"
+        );
+    }
 }

@@ -159,7 +159,7 @@ pub fn results_table(dir: &Path) -> Result<Table, SweepError> {
 }
 
 /// The columns of a record (outputs of these names are not repeated).
-const FIXED: [&str; 6] = ["case_id", "index", "status", "failure_reason", "backend", "wall_time_s"];
+pub(crate) const FIXED: [&str; 6] = ["case_id", "index", "status", "failure_reason", "backend", "wall_time_s"];
 
 /// The table of `gearsweep speed-sweep`'s `results.csv`: one row per speed, per-gauge
 /// dynamic coefficients and per-bearing operating points (`b1_…` to `b4_…`).

@@ -21,8 +21,9 @@ use std::sync::Arc;
 /// Output arrays that hold one value per gauge, in the order of `outputs.gauges`.
 const PER_GAUGE: [&str; 2] = ["dynamic_coefficient", "static_root_stress_ratio"];
 
-/// The top-level columns of every row (outputs with these names are not repeated).
-const RECORD_COLUMNS: [&str; 6] = ["case_id", "index", "status", "failure_reason", "backend", "wall_time_s"];
+/// The top-level columns of every row (outputs with these names are not repeated): the
+/// CSV export's.
+use super::export::FIXED as RECORD_COLUMNS;
 
 /// Flattens `outputs` into `(column, leaf)` pairs, a leaf being a scalar or a list.
 fn flatten_outputs(prefix: &str, v: &Value, gauges: &[String], out: &mut Vec<(String, Value)>) {
