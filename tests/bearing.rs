@@ -119,9 +119,9 @@ fn rb_solver(ld: f64, nodes: usize) -> ReynoldsSolver {
 fn paper_bearing(pinion: bool) -> Bearing {
     let cfg = builtin(BuiltinRig::PaperSpur);
     let (name, bc) = if pinion {
-        ("pinion bearing", &cfg.bearings.pinion)
+        ("pinion bearing", cfg.bearings.journal(0))
     } else {
-        ("gear bearing", &cfg.bearings.gear)
+        ("gear bearing", cfg.bearings.journal(1))
     };
     Bearing::from_config(name, bc, PI / 2.0).unwrap() // load along −y, groove at +y
 }
@@ -537,7 +537,7 @@ fn bad_input_is_a_typed_error() {
         }
     }
     let mut cfg = builtin(BuiltinRig::PaperSpur);
-    cfg.bearings.gear.radial_clearance_um = -5.0;
+    cfg.bearings.gear.as_mut().unwrap().radial_clearance_um = -5.0;
     assert_eq!(cfg.validate().unwrap_err().key(), "bearings.gear.radial_clearance_um");
     // A static load without rotation cannot be carried.
     assert!(matches!(

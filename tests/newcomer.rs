@@ -299,14 +299,14 @@ fn plausibility_rules_each_warn_and_err() {
         // c/R = c / 35 mm: 0.2 ‰ warns (< 0.3 ‰), 0.05 ‰ is an error (< 0.1 ‰).
         (
             "bearings.pinion.radial_clearance_um",
-            |c, v| c.bearings.pinion.radial_clearance_um = v,
+            |c, v| c.bearings.pinion.as_mut().unwrap().radial_clearance_um = v,
             7.0,
             1.75,
         ),
         // L/D = L / 70 mm: 0.15 warns, 0.03 is an error.
         (
             "bearings.pinion.length_mm",
-            |c, v| c.bearings.pinion.length_mm = v,
+            |c, v| c.bearings.pinion.as_mut().unwrap().length_mm = v,
             10.5,
             2.1,
         ),

@@ -96,8 +96,8 @@ fn round_trip_is_the_identity() {
     c.gears.misalignment.inclination_mrad = -0.12;
     c.operating.pinion_unbalance_kg_m = 1e-4;
     c.operating.gear_unbalance_kg_m = 2.5e-4;
-    c.bearings.gear.supply_pressure_bar = 1.7;
-    c.bearings.pinion.groove_width_deg = 25.0;
+    c.bearings.gear.as_mut().unwrap().supply_pressure_bar = 1.7;
+    c.bearings.pinion.as_mut().unwrap().groove_width_deg = 25.0;
     c.lubricant.density_15c_kg_m3 = 873.3;
     c.material.density_kg_m3 = 7850.0;
     c.shafts.elements_per_shaft = Some(5);

@@ -419,7 +419,10 @@ fn rig_mass_bookkeeping() {
         (ShaftId::Pinion, &cfg.shafts.pinion, &geo.pinion),
         (ShaftId::Gear, &cfg.shafts.gear, &geo.gear),
     ] {
-        let (d, di) = (sc.outer_diameter_mm * 1e-3, sc.inner_diameter_mm * 1e-3);
+        let (d, di) = (
+            sc.outer_diameter_mm.unwrap() * 1e-3,
+            sc.inner_diameter_mm.unwrap() * 1e-3,
+        );
         let shaft = rho * PI / 4.0 * (d * d - di * di) * sc.length_mm * 1e-3;
         let body = rho * PI / 4.0 * (g.reference_diameter.powi(2) - d * d) * g.face_width;
         let got = rig.shaft_mass(id);

@@ -190,9 +190,12 @@ fn bare_shaft(cfg: &RigConfig, which: ShaftArg, elements: usize, count: usize, j
         ShaftArg::Pinion => ("pinion", &cfg.shafts.pinion),
         ShaftArg::Gear => ("gear", &cfg.shafts.gear),
     };
+    let (Some(outer_mm), Some(inner_mm)) = (sc.outer_diameter_mm, sc.inner_diameter_mm) else {
+        bail!("the bare-shaft check compares a uniform shaft with closed forms: shafts.{name} is stepped (sections)");
+    };
     let section = HollowSection {
-        outer_diameter: sc.outer_diameter_mm * 1e-3,
-        inner_diameter: sc.inner_diameter_mm * 1e-3,
+        outer_diameter: outer_mm * 1e-3,
+        inner_diameter: inner_mm * 1e-3,
     };
     let material = Material::from_config(&cfg.material);
     let beam = UniformBeam {
@@ -259,8 +262,8 @@ fn bare_shaft(cfg: &RigConfig, which: ShaftArg, elements: usize, count: usize, j
         boundary: "free-free",
         elements,
         length_mm: sc.length_mm,
-        outer_diameter_mm: sc.outer_diameter_mm,
-        inner_diameter_mm: sc.inner_diameter_mm,
+        outer_diameter_mm: outer_mm,
+        inner_diameter_mm: inner_mm,
         shear_coefficient: section.shear_coefficient(material.poisson_ratio),
         rigid_body_modes: modes.rigid_body_count(),
         frequencies_hz: elastic.iter().map(|&i| w[i] / TAU).collect(),

@@ -53,6 +53,7 @@ fn add_plausibility(schema: &mut serde_json::Value) {
             let rf = p
                 .get("$ref")
                 .or_else(|| p.pointer("/allOf/0/$ref"))
+                .or_else(|| p.pointer("/anyOf/0/$ref"))
                 .and_then(|r| r.as_str());
             ptr = match rf {
                 Some(r) if k + 1 < path.len() => r.trim_start_matches('#').to_string(),

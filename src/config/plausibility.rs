@@ -104,6 +104,7 @@ pub fn pitch_line_velocity_m_s(cfg: &RigConfig) -> f64 {
 fn checks(cfg: &RigConfig) -> Vec<Check> {
     let mut out = Vec::new();
     for (b, bc) in [("pinion", &cfg.bearings.pinion), ("gear", &cfg.bearings.gear)] {
+        let Some(bc) = bc else { continue };
         out.push(Check {
             rule: CLEARANCE_RATIO,
             key: format!("bearings.{b}.radial_clearance_um"),
@@ -119,13 +120,18 @@ fn checks(cfg: &RigConfig) -> Vec<Check> {
     }
     let s = &cfg.shafts;
     if s.pinion.bearing_positions_mm.is_none() || s.gear.bearing_positions_mm.is_none() {
-        let l = cfg.bearings.pinion.length_mm.max(cfg.bearings.gear.length_mm);
-        out.push(Check {
-            rule: SPACING_IN_BEARING_LENGTHS,
-            key: "shafts.bearing_spacing_mm".into(),
-            value: s.bearing_spacing_mm,
-            quantity: s.bearing_spacing_mm / l,
-        });
+        let l = [&cfg.bearings.pinion, &cfg.bearings.gear]
+            .iter()
+            .filter_map(|b| b.as_ref().map(|b| b.length_mm))
+            .fold(0.0, f64::max);
+        if l > 0.0 {
+            out.push(Check {
+                rule: SPACING_IN_BEARING_LENGTHS,
+                key: "shafts.bearing_spacing_mm".into(),
+                value: s.bearing_spacing_mm,
+                quantity: s.bearing_spacing_mm / l,
+            });
+        }
     }
     out.push(Check {
         rule: PITCH_LINE_VELOCITY,
@@ -191,6 +197,7 @@ pub fn warnings(cfg: &RigConfig) -> Vec<String> {
             ));
         }
     }
+    out.extend(shaft_warnings(cfg));
     if let Some(w) = null_dynamic_coefficient_reason(cfg) {
         out.push(format!(
             "simulation.output_periods = {}: {w}",
@@ -213,4 +220,68 @@ pub fn null_dynamic_coefficient_reason(cfg: &RigConfig) -> Option<String> {
             z1 + 2
         )
     })
+}
+
+/// Typical lateral stiffness of a linear support (N/m): 10⁶ (a soft squeeze-film damper)
+/// to 10¹¹ (a large preloaded rolling bearing); outside it a warning (a value in N/mm
+/// or N/µm instead of N/m).
+pub const LINEAR_SUPPORT_TYPICAL_N_PER_M: [f64; 2] = [1e6, 1e11];
+
+/// Warnings of the stepped shafts, linear supports and lumped masses: a journal whose
+/// diameter differs from the section it sits on (the bearing keeps its own diameter),
+/// a linear support stiffness outside the typical range, a lumped body whose inertias
+/// break the perpendicular-axis bound 2·I_d ≥ I_p of a rigid axisymmetric body.
+fn shaft_warnings(cfg: &RigConfig) -> Vec<String> {
+    use super::Support;
+    let mut out = Vec::new();
+    let s = &cfg.shafts;
+    for (i, (key, sh)) in [("pinion", &s.pinion), ("gear", &s.gear)].into_iter().enumerate() {
+        let pos = sh.bearing_positions(s.bearing_spacing_mm);
+        if let (Some(_), Some(b)) = (&sh.sections, cfg.bearings.of(i)) {
+            for j in 0..2 {
+                let od = sh.section_at(pos[j]).outer_diameter_mm;
+                if matches!(sh.supports[j], Support::Journal) && (od - b.diameter_mm).abs() > 1e-6 {
+                    out.push(format!(
+                        "bearings.{key}.diameter_mm = {}: differs from the outer diameter {od} mm of the shaft section at support {j} ({} mm); the bearing keeps its own diameter",
+                        b.diameter_mm, pos[j]
+                    ));
+                }
+            }
+        }
+        let mut stiff: Vec<(String, [[f64; 2]; 2])> = Vec::new();
+        for (j, sup) in sh.supports.iter().enumerate() {
+            if let Support::Linear(l) = sup {
+                stiff.push((
+                    format!("shafts.{key}.supports[{j}].stiffness_n_per_m"),
+                    l.stiffness_n_per_m,
+                ));
+            }
+        }
+        for (j, e) in sh.extra_supports.iter().enumerate() {
+            stiff.push((
+                format!("shafts.{key}.extra_supports[{j}].stiffness_n_per_m"),
+                e.stiffness_n_per_m,
+            ));
+        }
+        let [lo, hi] = LINEAR_SUPPORT_TYPICAL_N_PER_M;
+        for (k, m) in stiff {
+            for d in 0..2 {
+                let v = m[d][d];
+                if v != 0.0 && !(lo..=hi).contains(&v) {
+                    out.push(format!(
+                        "{k}[{d}][{d}] = {v}: outside the typical range [{lo:e}, {hi:e}] N/m of a linear support (unit N/m?)"
+                    ));
+                }
+            }
+        }
+        for (j, m) in sh.lumped_masses.iter().enumerate() {
+            if 2.0 * m.diametral_inertia_kg_m2 < m.polar_inertia_kg_m2 * (1.0 - 1e-9) {
+                out.push(format!(
+                    "shafts.{key}.lumped_masses[{j}].diametral_inertia_kg_m2 = {}: below half the polar inertia ({} kg·m²), impossible for a rigid axisymmetric body (2·I_d ≥ I_p)",
+                    m.diametral_inertia_kg_m2, m.polar_inertia_kg_m2
+                ));
+            }
+        }
+    }
+    out
 }

@@ -18,7 +18,9 @@ pub struct RigConfig {
     pub material: MaterialConfig,
     /// Pinion and gear shafts.
     pub shafts: ShaftsConfig,
-    /// Journal bearings (two identical ones per shaft).
+    /// Journal bearings (two identical ones per shaft). A shaft whose two supports
+    /// (`shafts.<shaft>.supports`) are both linear needs no entry here.
+    #[serde(default)]
     pub bearings: BearingsConfig,
     /// Lubricant of the bearings.
     pub lubricant: LubricantConfig,
@@ -58,6 +60,11 @@ pub struct Provenance {
     /// Components of the file that were ignored (`--ignore-unsupported`), as "id (type)".
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub ignored: Vec<String>,
+    /// Values the file left out that were taken from a standard's default, each as
+    /// "component N (type): attribute = value (source of the default)", e.g.
+    /// "component 15 (cylindrical_gear): dedendum_coefficient_reference_profile = 1.25 (ISO 53 profile A)".
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub defaulted: Vec<String>,
 }
 
 /// The gear pair: common data, the two gears, mounting errors, mesh model settings, gauges.
@@ -271,14 +278,17 @@ pub enum GearBodyModel {
     RigidDisk,
 }
 
-/// One hollow shaft with its gear, thrust bearing, coupling and machine.
+/// One hollow shaft with its gear, thrust bearing, coupling and machine: a uniform
+/// tube (`outer_diameter_mm`, `inner_diameter_mm`) or stepped (`sections`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ShaftConfig {
-    /// Outer diameter (mm).
-    pub outer_diameter_mm: f64,
-    /// Inner (bore) diameter (mm).
-    pub inner_diameter_mm: f64,
+    /// Outer diameter of a uniform shaft (mm); left out when `sections` is given.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub outer_diameter_mm: Option<f64>,
+    /// Inner (bore) diameter of a uniform shaft (mm); left out when `sections` is given.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub inner_diameter_mm: Option<f64>,
     /// Length (mm), measured from the coupling end.
     pub length_mm: f64,
     /// Axial position of the gear mid-plane from the coupling end (mm).
@@ -287,21 +297,190 @@ pub struct ShaftConfig {
     pub thrust_bearing_stiffness_n_per_m: f64,
     /// Elastic coupling to the drive motor (pinion) or the brake (gear), at the coupling end.
     pub coupling: CouplingConfig,
-    /// Axial positions of this shaft's two journal bearings from the coupling end (mm),
-    /// increasing. Optional: when left out the bearings sit symmetrically about the
+    /// Axial positions of this shaft's two supports from the coupling end (mm),
+    /// increasing. Optional: when left out the supports sit symmetrically about the
     /// gear, at `gear_position_mm ∓ shafts.bearing_spacing_mm`; when given they replace
     /// that placement for this shaft (overhung or asymmetric layouts, REXS models).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub bearing_positions_mm: Option<[f64; 2]>,
+    /// A stepped shaft: sections from the coupling end, ordered, contiguous, covering
+    /// [0, length_mm]. Replaces `outer_diameter_mm` / `inner_diameter_mm`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sections: Option<Vec<ShaftSection>>,
+    /// The two main supports at the bearing positions: journal bearings (default, data
+    /// in `bearings.<shaft>`) or linear bearings.
+    #[serde(default = "default_supports", skip_serializing_if = "all_journal")]
+    pub supports: [Support; 2],
+    /// Further linear supports at positions along the shaft (default none).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub extra_supports: Vec<ExtraSupport>,
+    /// Lumped masses and inertias at positions along the shaft (default none), e.g. the
+    /// gears of another stage.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub lumped_masses: Vec<LumpedMass>,
+}
+
+fn default_supports() -> [Support; 2] {
+    [Support::Journal, Support::Journal]
+}
+
+fn all_journal(s: &[Support; 2]) -> bool {
+    s.iter().all(|x| matches!(x, Support::Journal))
 }
 
 impl ShaftConfig {
-    /// Axial positions of the two journal bearings from the coupling end (mm): the
-    /// explicit `bearing_positions_mm`, or the gear position ∓ `spacing_mm`.
+    /// Axial positions of the two supports from the coupling end (mm): the explicit
+    /// `bearing_positions_mm`, or the gear position ∓ `spacing_mm`.
     pub fn bearing_positions(&self, spacing_mm: f64) -> [f64; 2] {
         self.bearing_positions_mm
             .unwrap_or([self.gear_position_mm - spacing_mm, self.gear_position_mm + spacing_mm])
     }
+
+    /// The shaft's sections (mm): `sections`, or the uniform tube as one section over
+    /// [0, length_mm] (diameters 0 where a uniform shaft lacks them; validation refuses that).
+    pub fn resolved_sections(&self) -> Vec<ShaftSection> {
+        match &self.sections {
+            Some(s) => s.clone(),
+            None => vec![ShaftSection {
+                from_mm: 0.0,
+                to_mm: self.length_mm,
+                outer_diameter_mm: self.outer_diameter_mm.unwrap_or(0.0),
+                inner_diameter_mm: self.inner_diameter_mm.unwrap_or(0.0),
+            }],
+        }
+    }
+
+    /// The section at `position_mm` from the coupling end: the first whose
+    /// [from, to] contains it (at a boundary, the section on the coupling side).
+    pub fn section_at(&self, position_mm: f64) -> ShaftSection {
+        ShaftSection::containing(&self.resolved_sections(), position_mm)
+    }
+
+    /// True when a support of this shaft is a journal bearing.
+    pub fn has_journal(&self) -> bool {
+        self.supports.iter().any(|s| matches!(s, Support::Journal))
+    }
+
+    /// True when the shaft uses anything beyond today's uniform tube on two journal
+    /// bearings: sections, a linear main support, extra supports or lumped masses.
+    pub fn is_extended(&self) -> bool {
+        self.sections.is_some()
+            || !all_journal(&self.supports)
+            || !self.extra_supports.is_empty()
+            || !self.lumped_masses.is_empty()
+    }
+}
+
+impl ShaftSection {
+    /// The first of `sections` (ordered) whose [from, to] contains `position_mm` (at a
+    /// step the one on the coupling side; beyond the end the last one).
+    pub fn containing(sections: &[ShaftSection], position_mm: f64) -> ShaftSection {
+        *sections
+            .iter()
+            .find(|s| position_mm <= s.to_mm)
+            .or(sections.last())
+            .expect("a shaft has at least one section")
+    }
+}
+
+/// One section of a stepped shaft: a hollow cylinder from `from_mm` to `to_mm`
+/// (from the coupling end).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct ShaftSection {
+    /// Start of the section from the coupling end (mm).
+    pub from_mm: f64,
+    /// End of the section from the coupling end (mm).
+    pub to_mm: f64,
+    /// Outer diameter (mm).
+    pub outer_diameter_mm: f64,
+    /// Inner (bore) diameter (mm), 0 for a solid section.
+    #[serde(default)]
+    pub inner_diameter_mm: f64,
+}
+
+/// One of a shaft's two main supports.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum Support {
+    /// A hydrodynamic journal bearing (Reynolds forces at every step), data in
+    /// `bearings.<shaft>`.
+    Journal,
+    /// A linear bearing: constant stiffness and damping (a rolling bearing, a
+    /// squeeze-film damper as a linear element).
+    Linear(LinearSupport),
+}
+
+/// A linear bearing: 2×2 stiffness and damping on the lateral displacements
+/// (u_x, u_y) of the shaft (x along the line of centres from the pinion to the gear
+/// axis, y perpendicular, gravity along −y), optional axial and tilting stiffness.
+/// Forces: F = −K u − C u̇ (rows and columns in the order x, y).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct LinearSupport {
+    /// Lateral stiffness [[k_xx, k_xy], [k_yx, k_yy]] (N/m).
+    pub stiffness_n_per_m: [[f64; 2]; 2],
+    /// Lateral damping [[c_xx, c_xy], [c_yx, c_yy]] (N·s/m); zero by default.
+    #[serde(default)]
+    pub damping_n_s_per_m: [[f64; 2]; 2],
+    /// Axial stiffness on u_z (N/m), in addition to the shaft's thrust bearing; 0 by default.
+    #[serde(default)]
+    pub axial_stiffness_n_per_m: f64,
+    /// Tilting stiffness on θ_x and θ_y each (N·m/rad); 0 by default.
+    #[serde(default)]
+    pub tilting_stiffness_n_m_per_rad: f64,
+}
+
+/// A linear support at a position along the shaft, in addition to the two main supports.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct ExtraSupport {
+    /// Axial position from the coupling end (mm).
+    pub position_mm: f64,
+    /// Lateral stiffness [[k_xx, k_xy], [k_yx, k_yy]] (N/m).
+    pub stiffness_n_per_m: [[f64; 2]; 2],
+    /// Lateral damping (N·s/m); zero by default.
+    #[serde(default)]
+    pub damping_n_s_per_m: [[f64; 2]; 2],
+    /// Axial stiffness on u_z (N/m); 0 by default.
+    #[serde(default)]
+    pub axial_stiffness_n_per_m: f64,
+    /// Tilting stiffness on θ_x and θ_y each (N·m/rad); 0 by default.
+    #[serde(default)]
+    pub tilting_stiffness_n_m_per_rad: f64,
+}
+
+impl ExtraSupport {
+    /// The support's stiffness and damping without its position.
+    pub fn linear(&self) -> LinearSupport {
+        LinearSupport {
+            stiffness_n_per_m: self.stiffness_n_per_m,
+            damping_n_s_per_m: self.damping_n_s_per_m,
+            axial_stiffness_n_per_m: self.axial_stiffness_n_per_m,
+            tilting_stiffness_n_m_per_rad: self.tilting_stiffness_n_m_per_rad,
+        }
+    }
+}
+
+/// A rigid body on the shaft at a position: mass and axisymmetric inertias (a gear of
+/// another stage, a coupling hub, a disk).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct LumpedMass {
+    /// Axial position of its centre of mass from the coupling end (mm).
+    pub position_mm: f64,
+    /// Mass (kg), on u_x, u_y and u_z.
+    pub mass_kg: f64,
+    /// Polar moment of inertia about the shaft axis (kg·m²), on θ_z.
+    #[serde(default)]
+    pub polar_inertia_kg_m2: f64,
+    /// Diametral moment of inertia about a transverse axis through the centre of mass
+    /// (kg·m²), on θ_x and θ_y.
+    #[serde(default)]
+    pub diametral_inertia_kg_m2: f64,
+    /// Name in outputs (free text).
+    #[serde(default, skip_serializing_if = "String::is_empty")]
+    pub name: String,
 }
 
 /// An elastic coupling and the inertia of the machine behind it.
@@ -317,14 +496,35 @@ pub struct CouplingConfig {
 }
 
 /// The journal bearings: two identical ones per shaft, at ±bearing spacing from the gear
-/// unless a shaft places them itself (`shafts.*.bearing_positions_mm`).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+/// unless a shaft places them itself (`shafts.*.bearing_positions_mm`). A shaft's entry
+/// is required when one of its supports is a journal bearing, else it may be left out.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema, Default)]
 #[serde(deny_unknown_fields)]
 pub struct BearingsConfig {
     /// Bearings 1 and 2, on the pinion shaft.
-    pub pinion: JournalBearingConfig,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pinion: Option<JournalBearingConfig>,
     /// Bearings 3 and 4, on the gear shaft.
-    pub gear: JournalBearingConfig,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gear: Option<JournalBearingConfig>,
+}
+
+impl BearingsConfig {
+    /// The journal data of shaft `i` (0 pinion, 1 gear), if given.
+    pub fn of(&self, i: usize) -> Option<&JournalBearingConfig> {
+        if i == 0 {
+            self.pinion.as_ref()
+        } else {
+            self.gear.as_ref()
+        }
+    }
+
+    /// The journal data of shaft `i` (0 pinion, 1 gear); validation guarantees it for a
+    /// shaft with a journal bearing.
+    pub fn journal(&self, i: usize) -> &JournalBearingConfig {
+        self.of(i)
+            .expect("validated config: a shaft with journal bearings has bearings.<shaft>")
+    }
 }
 
 /// A plain journal bearing with one axial oil groove.

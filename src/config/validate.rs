@@ -1,6 +1,6 @@
 //! Physical validation of a parsed config. Every rule names its key, the value and the limit.
 
-use super::{ConfigError, GearConfig, JournalBearingConfig, RigConfig, ShaftConfig};
+use super::{ConfigError, GearConfig, JournalBearingConfig, LinearSupport, RigConfig, ShaftConfig, Support};
 use crate::gear::GearPairGeometry;
 
 type R = Result<(), ConfigError>;
@@ -106,18 +106,161 @@ fn gear(key: &str, g: &GearConfig) -> R {
     Ok(())
 }
 
-fn shaft(key: &str, s: &ShaftConfig) -> R {
+/// The cross-section of a uniform shaft or the sections of a stepped one: exactly one
+/// of the two forms; sections ordered, contiguous, covering [0, length_mm].
+fn cross_sections(key: &str, s: &ShaftConfig) -> R {
     let k = |n: &str| format!("shafts.{key}.{n}");
-    positive(&k("outer_diameter_mm"), s.outer_diameter_mm)?;
-    non_negative(&k("inner_diameter_mm"), s.inner_diameter_mm)?;
-    if s.inner_diameter_mm >= s.outer_diameter_mm {
+    let Some(list) = &s.sections else {
+        let (Some(od), Some(id)) = (s.outer_diameter_mm, s.inner_diameter_mm) else {
+            let missing = if s.outer_diameter_mm.is_none() {
+                "outer_diameter_mm"
+            } else {
+                "inner_diameter_mm"
+            };
+            return Err(ConfigError::invalid(
+                k(missing),
+                "missing",
+                "a shaft needs outer_diameter_mm and inner_diameter_mm (uniform) or sections (stepped)",
+            ));
+        };
+        positive(&k("outer_diameter_mm"), od)?;
+        non_negative(&k("inner_diameter_mm"), id)?;
+        if id >= od {
+            return Err(ConfigError::invalid(
+                k("inner_diameter_mm"),
+                id,
+                format!("must be < outer_diameter_mm ({od})"),
+            ));
+        }
+        return Ok(());
+    };
+    for (name, v) in [
+        ("outer_diameter_mm", s.outer_diameter_mm),
+        ("inner_diameter_mm", s.inner_diameter_mm),
+    ] {
+        if let Some(v) = v {
+            return Err(ConfigError::invalid(
+                k(name),
+                v,
+                format!("give either shafts.{key}.{name} (uniform shaft) or shafts.{key}.sections (stepped), not both"),
+            ));
+        }
+    }
+    if list.is_empty() {
+        return Err(ConfigError::invalid(k("sections"), "[]", "needs at least one section"));
+    }
+    // Boundaries match to 1 nm (values from another tool's mm arithmetic).
+    let tol = 1e-6;
+    for (i, sec) in list.iter().enumerate() {
+        let ks = |n: &str| k(&format!("sections[{i}].{n}"));
+        finite(&ks("from_mm"), sec.from_mm)?;
+        finite(&ks("to_mm"), sec.to_mm)?;
+        let expected_from = if i == 0 { 0.0 } else { list[i - 1].to_mm };
+        if (sec.from_mm - expected_from).abs() > tol {
+            let rule = if i == 0 {
+                "the first section must start at the coupling end (0 mm)".to_string()
+            } else {
+                format!(
+                    "must equal shafts.{key}.sections[{}].to_mm ({expected_from}): sections are ordered and contiguous (no gap, no overlap)",
+                    i - 1
+                )
+            };
+            return Err(ConfigError::invalid(ks("from_mm"), sec.from_mm, rule));
+        }
+        if sec.to_mm <= sec.from_mm {
+            return Err(ConfigError::invalid(
+                ks("to_mm"),
+                sec.to_mm,
+                format!("must be > from_mm ({})", sec.from_mm),
+            ));
+        }
+        positive(&ks("outer_diameter_mm"), sec.outer_diameter_mm)?;
+        non_negative(&ks("inner_diameter_mm"), sec.inner_diameter_mm)?;
+        if sec.inner_diameter_mm >= sec.outer_diameter_mm {
+            return Err(ConfigError::invalid(
+                ks("inner_diameter_mm"),
+                sec.inner_diameter_mm,
+                format!("must be < outer_diameter_mm ({})", sec.outer_diameter_mm),
+            ));
+        }
+    }
+    let last = list.len() - 1;
+    if (list[last].to_mm - s.length_mm).abs() > tol {
         return Err(ConfigError::invalid(
-            k("inner_diameter_mm"),
-            s.inner_diameter_mm,
-            format!("must be < outer_diameter_mm ({})", s.outer_diameter_mm),
+            k(&format!("sections[{last}].to_mm")),
+            list[last].to_mm,
+            format!("the last section must end at the shaft's length_mm ({})", s.length_mm),
         ));
     }
+    Ok(())
+}
+
+/// A 2×2 lateral matrix: finite, diagonal ≥ 0 (> 0 where `diag_positive`).
+fn matrix(key: &str, m: &[[f64; 2]; 2], diag_positive: bool) -> R {
+    for (i, row) in m.iter().enumerate() {
+        for (j, v) in row.iter().enumerate() {
+            let kk = format!("{key}[{i}][{j}]");
+            finite(&kk, *v)?;
+            if i == j {
+                if diag_positive {
+                    positive(&kk, *v)?;
+                } else {
+                    non_negative(&kk, *v)?;
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+/// A linear support (main: lateral stiffness > 0 on both axes, else the shaft has no
+/// static equilibrium; extra: ≥ 0).
+fn linear_support(key: &str, l: &LinearSupport, main: bool) -> R {
+    matrix(&format!("{key}.stiffness_n_per_m"), &l.stiffness_n_per_m, main)?;
+    matrix(&format!("{key}.damping_n_s_per_m"), &l.damping_n_s_per_m, false)?;
+    non_negative(&format!("{key}.axial_stiffness_n_per_m"), l.axial_stiffness_n_per_m)?;
+    non_negative(
+        &format!("{key}.tilting_stiffness_n_m_per_rad"),
+        l.tilting_stiffness_n_m_per_rad,
+    )
+}
+
+/// Supports, extra supports and lumped masses of one shaft.
+fn supports(key: &str, s: &ShaftConfig, journal: Option<&JournalBearingConfig>) -> R {
+    let k = |n: &str| format!("shafts.{key}.{n}");
+    for (i, sup) in s.supports.iter().enumerate() {
+        match sup {
+            Support::Journal => {
+                if journal.is_none() {
+                    return Err(ConfigError::invalid(
+                        format!("bearings.{key}"),
+                        "missing",
+                        format!("required: shafts.{key}.supports[{i}] is a journal bearing"),
+                    ));
+                }
+            }
+            Support::Linear(l) => linear_support(&k(&format!("supports[{i}]")), l, true)?,
+        }
+    }
+    for (i, e) in s.extra_supports.iter().enumerate() {
+        let ke = k(&format!("extra_supports[{i}]"));
+        within(&format!("{ke}.position_mm"), e.position_mm, 0.0, s.length_mm, false)?;
+        linear_support(&ke, &e.linear(), false)?;
+    }
+    for (i, m) in s.lumped_masses.iter().enumerate() {
+        let km = k(&format!("lumped_masses[{i}]"));
+        within(&format!("{km}.position_mm"), m.position_mm, 0.0, s.length_mm, false)?;
+        non_negative(&format!("{km}.mass_kg"), m.mass_kg)?;
+        non_negative(&format!("{km}.polar_inertia_kg_m2"), m.polar_inertia_kg_m2)?;
+        non_negative(&format!("{km}.diametral_inertia_kg_m2"), m.diametral_inertia_kg_m2)?;
+    }
+    Ok(())
+}
+
+fn shaft(key: &str, s: &ShaftConfig) -> R {
+    let k = |n: &str| format!("shafts.{key}.{n}");
     positive(&k("length_mm"), s.length_mm)?;
+    cross_sections(key, s)?;
     within(&k("gear_position_mm"), s.gear_position_mm, 0.0, s.length_mm, true)?;
     positive(
         &k("thrust_bearing_stiffness_n_per_m"),
@@ -135,7 +278,11 @@ fn shaft(key: &str, s: &ShaftConfig) -> R {
     Ok(())
 }
 
-fn bearing(key: &str, b: &JournalBearingConfig, shaft: &ShaftConfig) -> R {
+/// A journal bearing's data; its diameter within 25% of the outer diameter of the
+/// shaft section at each journal position `at_mm` (a different diameter beyond that is
+/// a wrong unit or a wrong shaft; within it a warning for stepped shafts, see
+/// [`super::plausibility`]).
+fn bearing(key: &str, b: &JournalBearingConfig, shaft: &ShaftConfig, at_mm: &[f64]) -> R {
     let k = |n: &str| format!("bearings.{key}.{n}");
     positive(&k("diameter_mm"), b.diameter_mm)?;
     positive(&k("length_mm"), b.length_mm)?;
@@ -152,15 +299,15 @@ fn bearing(key: &str, b: &JournalBearingConfig, shaft: &ShaftConfig) -> R {
             format!("clearance ratio c/R = {ratio:.4} must be ≤ 0.01"),
         ));
     }
-    if (b.diameter_mm - shaft.outer_diameter_mm).abs() > 0.25 * shaft.outer_diameter_mm {
-        return Err(ConfigError::invalid(
-            k("diameter_mm"),
-            b.diameter_mm,
-            format!(
-                "journal diameter must be within 25% of the shaft's outer diameter ({} mm)",
-                shaft.outer_diameter_mm
-            ),
-        ));
+    for &x in at_mm {
+        let od = shaft.section_at(x).outer_diameter_mm;
+        if (b.diameter_mm - od).abs() > 0.25 * od {
+            return Err(ConfigError::invalid(
+                k("diameter_mm"),
+                b.diameter_mm,
+                format!("journal diameter must be within 25% of the shaft's outer diameter at the bearing ({od} mm at {x} mm)"),
+            ));
+        }
     }
     Ok(())
 }
@@ -243,7 +390,18 @@ impl RigConfig {
                 ));
             }
         }
-        let bearing_lengths = [self.bearings.pinion.length_mm, self.bearings.gear.length_mm];
+        for (i, (key, sh)) in [("pinion", &s.pinion), ("gear", &s.gear)].into_iter().enumerate() {
+            supports(key, sh, self.bearings.of(i))?;
+        }
+        // Main supports: the journal length apart; a pair of linear supports needs only
+        // distinct positions.
+        let bearing_lengths: [f64; 2] = std::array::from_fn(|i| {
+            if [&s.pinion, &s.gear][i].has_journal() {
+                self.bearings.of(i).map_or(0.0, |b| b.length_mm)
+            } else {
+                0.0
+            }
+        });
         for (i, (key, sh)) in [("pinion", &s.pinion), ("gear", &s.gear)].into_iter().enumerate() {
             shaft(key, sh)?;
             if let Some(p) = sh.bearing_positions_mm {
@@ -252,7 +410,7 @@ impl RigConfig {
                 for (j, x) in p.iter().enumerate() {
                     within(&format!("{k}[{j}]"), *x, 0.0, sh.length_mm, false)?;
                 }
-                if p[1] - p[0] < bearing_lengths[i] {
+                if p[1] - p[0] < bearing_lengths[i] || p[1] <= p[0] {
                     return Err(ConfigError::invalid(
                         format!("{k}[1]"),
                         p[1],
@@ -277,8 +435,16 @@ impl RigConfig {
                 ));
             }
         }
-        bearing("pinion", &self.bearings.pinion, &s.pinion)?;
-        bearing("gear", &self.bearings.gear, &s.gear)?;
+        for (i, (key, sh)) in [("pinion", &s.pinion), ("gear", &s.gear)].into_iter().enumerate() {
+            if let Some(b) = self.bearings.of(i) {
+                let pos = sh.bearing_positions(s.bearing_spacing_mm);
+                let at: Vec<f64> = (0..2)
+                    .filter(|&j| matches!(sh.supports[j], Support::Journal))
+                    .map(|j| pos[j])
+                    .collect();
+                bearing(key, b, sh, &at)?;
+            }
+        }
 
         let l = &self.lubricant;
         positive("lubricant.nu40_mm2_s", l.nu40_mm2_s)?;

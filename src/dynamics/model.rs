@@ -78,6 +78,22 @@ impl CaseModel {
                 rule: "the dynamic run needs a pinion speed > 0".into(),
             });
         }
+        for (key, sc) in [("pinion", &cfg.shafts.pinion), ("gear", &cfg.shafts.gear)] {
+            if let Some(j) = sc
+                .supports
+                .iter()
+                .position(|x| matches!(x, crate::config::Support::Linear(_)))
+            {
+                return Err(DynamicsError::Model(
+                    crate::config::ConfigError::invalid(
+                        format!("shafts.{key}.supports[{j}].kind"),
+                        "linear",
+                        "a linear main support is not yet supported by the dynamic run (the journal-bearing batch expects four journal bearings); `gearsweep modes` takes it, and an extra support (`extra_supports`) works in the run",
+                    )
+                    .into(),
+                ));
+            }
+        }
         let rig = Rig::from_config(cfg)?;
         let mesh = MeshModel::new(cfg, torque).map_err(crate::Error::from)?;
         let (kbar, _) = mesh.averaged_matrices(64).map_err(crate::Error::from)?;
@@ -93,6 +109,10 @@ impl CaseModel {
         drop(ksub);
         let mut damping = (*modal).clone();
         damping += &rig.gyroscopic * speed;
+        // Dampers of the extra linear supports (to ground), beside the modal damping.
+        for e in rig.shafts.iter().flat_map(|s| &s.extra_supports) {
+            e.add_damping(&mut damping);
+        }
         let stiffness = &rig.stiffness_shafts + &rig.stiffness_couplings;
 
         // External forces: motor torque T1 = C_r z1/z2 (+z), brake torque +C_r on the
@@ -124,11 +144,7 @@ impl CaseModel {
         let a = mesh.geometry.operating_pressure_angle;
         let d = [a.sin(), a.cos()];
         let make = |i: usize, load: [f64; 2]| -> Result<Bearing, DynamicsError> {
-            let bc = if i < 2 {
-                &cfg.bearings.pinion
-            } else {
-                &cfg.bearings.gear
-            };
+            let bc = cfg.bearings.journal(i / 2);
             let angle = load[1].atan2(load[0]) + std::f64::consts::PI;
             Ok(Bearing::from_config(bearing_name(i), bc, angle)?)
         };
@@ -191,11 +207,7 @@ impl CaseModel {
 
     /// Heat share and supply temperature of bearing `i`.
     pub fn thermal_inputs(&self, i: usize) -> (f64, f64) {
-        let bc = if i < 2 {
-            &self.config.bearings.pinion
-        } else {
-            &self.config.bearings.gear
-        };
+        let bc = self.config.bearings.journal(i / 2);
         (bc.heat_to_oil_fraction, self.config.lubricant.supply_temperature_c)
     }
 }

@@ -18,7 +18,7 @@
 //! The thrust bearings are counted with the couplings in K_C.
 
 use super::closed_form::UniformBeam;
-use super::lumped::{ElasticCoupling, RigidDisk, ThrustBearing};
+use super::lumped::{ElasticCoupling, LinearGroundSupport, RigidDisk, ThrustBearing};
 use super::timoshenko::{HollowSection, Material, TimoshenkoElement};
 use super::ShaftError;
 use crate::config::{GearBodyModel, RigConfig, ShaftConfig};
@@ -68,6 +68,12 @@ pub struct ShaftMesh {
     pub coupling_node: usize,
     /// Rigid gear-body disk at the gear node, for `GearBodyModel::RigidDisk`.
     pub gear_disk: Option<RigidDisk>,
+    /// Extra linear supports to ground (`shafts.*.extra_supports`), global DOFs set.
+    pub extra_supports: Vec<LinearGroundSupport>,
+    /// Lumped masses (`shafts.*.lumped_masses`): local node and rigid body.
+    pub lumped_masses: Vec<(usize, RigidDisk)>,
+    /// The two main supports where they are linear bearings (`None`: journal bearing).
+    pub main_supports: [Option<LinearGroundSupport>; 2],
 }
 
 impl ShaftMesh {
@@ -199,6 +205,7 @@ impl Rig {
         let mut c = cfg.clone();
         c.shafts.bearing_spacing_mm = spacing_mm;
         c.validate()?;
+
         let geo = GearPairGeometry::from_config(&c.gears)?;
         let mat = Material::from_config(&c.material);
         let s = &c.shafts;
@@ -220,15 +227,25 @@ impl Rig {
                 if s.gear_body == GearBodyModel::ShaftElements {
                     keys.extend([-half_b, half_b]);
                 }
+                // Nodes also at the section steps, extra supports and lumped masses.
+                let sections = sc.resolved_sections();
+                keys.extend(sections.iter().skip(1).map(|x| x.from_mm * 1e-3 - gp));
+                keys.extend(sc.extra_supports.iter().map(|x| x.position_mm * 1e-3 - gp));
+                keys.extend(sc.lumped_masses.iter().map(|x| x.position_mm * 1e-3 - gp));
                 let keys = sorted_unique(keys);
                 let node_z = mesh_positions(&keys, meshing.0, meshing.1)?;
-                let shaft = HollowSection {
-                    outer_diameter: sc.outer_diameter_mm * 1e-3,
-                    inner_diameter: sc.inner_diameter_mm * 1e-3,
+                // The tube of the section containing a position z (m from the gear).
+                let tube = |z: f64| {
+                    let sec = crate::config::ShaftSection::containing(&sections, (z + gp) * 1e3);
+                    HollowSection {
+                        outer_diameter: sec.outer_diameter_mm * 1e-3,
+                        inner_diameter: sec.inner_diameter_mm * 1e-3,
+                    }
                 };
                 let mut elements = Vec::with_capacity(node_z.len() - 1);
                 for w in node_z.windows(2) {
                     let mid = 0.5 * (w[0] + w[1]);
+                    let shaft = tube(mid);
                     let mut e = TimoshenkoElement::uniform(w[1] - w[0], shaft, mat);
                     if s.gear_body == GearBodyModel::ShaftElements && mid.abs() < half_b {
                         e.stiffness_section = HollowSection {
@@ -245,7 +262,7 @@ impl Rig {
                 let gear_disk = (s.gear_body == GearBodyModel::RigidDisk).then(|| {
                     RigidDisk::annulus(
                         g.reference_diameter,
-                        g.bore_diameter.max(shaft.outer_diameter),
+                        g.bore_diameter.max(tube(0.0).outer_diameter),
                         g.face_width,
                         mat.density,
                     )
@@ -263,10 +280,50 @@ impl Rig {
                     bearing_nodes: [0, 0],
                     coupling_node: 0,
                     gear_disk,
+                    extra_supports: Vec::new(),
+                    lumped_masses: Vec::new(),
+                    main_supports: [None, None],
                 };
                 m.gear_node = m.node_at(0.0);
                 m.bearing_nodes = [m.node_at(zb[0]), m.node_at(zb[1])];
                 m.coupling_node = m.node_at(-gp);
+                let bearing_nodes = m.bearing_nodes;
+                m.main_supports = std::array::from_fn(|j| match sc.supports[j] {
+                    crate::config::Support::Journal => None,
+                    crate::config::Support::Linear(l) => Some(LinearGroundSupport {
+                        node: m.node_dofs(bearing_nodes[j])[0],
+                        stiffness: l.stiffness_n_per_m,
+                        damping: l.damping_n_s_per_m,
+                        axial_stiffness: l.axial_stiffness_n_per_m,
+                        tilting_stiffness: l.tilting_stiffness_n_m_per_rad,
+                    }),
+                });
+                m.extra_supports = sc
+                    .extra_supports
+                    .iter()
+                    .map(|x| {
+                        let l = x.linear();
+                        LinearGroundSupport {
+                            node: m.node_dofs(m.node_at(x.position_mm * 1e-3 - gp))[0],
+                            stiffness: l.stiffness_n_per_m,
+                            damping: l.damping_n_s_per_m,
+                            axial_stiffness: l.axial_stiffness_n_per_m,
+                            tilting_stiffness: l.tilting_stiffness_n_m_per_rad,
+                        }
+                    })
+                    .collect();
+                m.lumped_masses = sc
+                    .lumped_masses
+                    .iter()
+                    .map(|x| {
+                        let disk = RigidDisk {
+                            mass: x.mass_kg,
+                            polar_inertia: x.polar_inertia_kg_m2,
+                            diametral_inertia: x.diametral_inertia_kg_m2,
+                        };
+                        (m.node_at(x.position_mm * 1e-3 - gp), disk)
+                    })
+                    .collect();
                 first += m.dof_count();
                 Ok(m)
             };
@@ -323,6 +380,15 @@ impl Rig {
                 let node = sh.node_dofs(sh.gear_node)[0];
                 d.add_mass(&mut self.mass, node);
                 d.add_gyroscopic(&mut self.gyroscopic, node, sh.spin_ratio);
+            }
+            for (i, d) in &sh.lumped_masses {
+                let node = sh.node_dofs(*i)[0];
+                d.add_mass(&mut self.mass, node);
+                d.add_gyroscopic(&mut self.gyroscopic, node, sh.spin_ratio);
+            }
+            // Extra supports are ground springs like the couplings: in K_C.
+            for e in &sh.extra_supports {
+                e.add_stiffness(&mut self.stiffness_couplings);
             }
         }
         for c in &self.couplings {
@@ -412,9 +478,15 @@ impl Rig {
         k
     }
 
-    /// Adds linear bearing stiffnesses (bearings 1–4) on (u_x, u_y) of their nodes.
+    /// Adds linear bearing stiffnesses (bearings 1–4) on (u_x, u_y) of their nodes; a
+    /// main support that is a linear bearing (`shafts.*.supports`) adds its own
+    /// stiffness (lateral, axial, tilting) instead of `bearings[b]`.
     pub fn add_bearing_stiffness(&self, k: &mut DMatrix<f64>, bearings: &[BearingStiffness; 4]) {
-        for (nd, kb) in self.bearing_node_dofs().iter().zip(bearings) {
+        for (b, (nd, kb)) in self.bearing_node_dofs().iter().zip(bearings).enumerate() {
+            if let Some(l) = &self.shafts[b / 2].main_supports[b % 2] {
+                l.add_stiffness(k);
+                continue;
+            }
             for a in 0..2 {
                 for b in 0..2 {
                     k[(nd[a], nd[b])] += kb[(a, b)];

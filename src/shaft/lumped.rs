@@ -134,3 +134,44 @@ impl ElasticCoupling {
         m[(self.machine_dof, self.machine_dof)] += self.machine_inertia;
     }
 }
+
+/// A linear support from a node to ground (a rolling bearing, a squeeze-film damper as
+/// a linear element, an extra support): lateral 2×2 stiffness and damping on
+/// (u_x, u_y), rows the force components (F = −K u − C u̇), an axial spring on u_z
+/// and a tilting spring on each of θ_x, θ_y.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LinearGroundSupport {
+    /// First global DOF of the node.
+    pub node: usize,
+    /// Lateral stiffness [[k_xx, k_xy], [k_yx, k_yy]] (N/m).
+    pub stiffness: [[f64; 2]; 2],
+    /// Lateral damping [[c_xx, c_xy], [c_yx, c_yy]] (N·s/m).
+    pub damping: [[f64; 2]; 2],
+    /// Axial stiffness (N/m).
+    pub axial_stiffness: f64,
+    /// Tilting stiffness about x and about y each (N·m/rad).
+    pub tilting_stiffness: f64,
+}
+
+impl LinearGroundSupport {
+    /// Adds the support's stiffness to K.
+    pub fn add_stiffness(&self, k: &mut DMatrix<f64>) {
+        for i in 0..2 {
+            for j in 0..2 {
+                k[(self.node + i, self.node + j)] += self.stiffness[i][j];
+            }
+        }
+        k[(self.node + 2, self.node + 2)] += self.axial_stiffness;
+        k[(self.node + 3, self.node + 3)] += self.tilting_stiffness;
+        k[(self.node + 4, self.node + 4)] += self.tilting_stiffness;
+    }
+
+    /// Adds the support's lateral damping to C.
+    pub fn add_damping(&self, c: &mut DMatrix<f64>) {
+        for i in 0..2 {
+            for j in 0..2 {
+                c[(self.node + i, self.node + j)] += self.damping[i][j];
+            }
+        }
+    }
+}

@@ -190,14 +190,14 @@ pub fn write_model(cfg: &RigConfig, results: Option<&ExportResults>) -> Model {
             "pinion",
             &g.pinion,
             &cfg.shafts.pinion,
-            &cfg.bearings.pinion,
+            cfg.bearings.pinion.as_ref(),
             g.helix_angle_deg,
         ),
         (
             "gear",
             &g.gear,
             &cfg.shafts.gear,
-            &cfg.bearings.gear,
+            cfg.bearings.gear.as_ref(),
             -g.helix_angle_deg,
         ),
     ] {
@@ -216,19 +216,28 @@ pub fn write_model(cfg: &RigConfig, results: Option<&ExportResults>) -> Model {
         );
         b.rel("assembly", &[(unit, "assembly"), (shaft, "part")]);
         b.rel("reference", &[(shaft, "origin"), (material, "referenced")]);
-        let section = b.add(
-            "shaft_section",
-            &format!("{side} shaft section"),
-            vec![
-                f("u_coordinate_on_shaft", "mm", 0.0),
-                f("length", "mm", sc.length_mm),
-                f("outer_diameter_begin", "mm", sc.outer_diameter_mm),
-                f("outer_diameter_end", "mm", sc.outer_diameter_mm),
-                f("inner_diameter_begin", "mm", sc.inner_diameter_mm),
-                f("inner_diameter_end", "mm", sc.inner_diameter_mm),
-            ],
-        );
-        b.rel("assembly", &[(shaft, "assembly"), (section, "part")]);
+        // One shaft_section per section (the uniform shaft: one over its length).
+        let sections = sc.resolved_sections();
+        for (j, sec) in sections.iter().enumerate() {
+            let name = if sections.len() == 1 {
+                format!("{side} shaft section")
+            } else {
+                format!("{side} shaft section {}", j + 1)
+            };
+            let section = b.add(
+                "shaft_section",
+                &name,
+                vec![
+                    f("u_coordinate_on_shaft", "mm", sec.from_mm),
+                    f("length", "mm", sec.to_mm - sec.from_mm),
+                    f("outer_diameter_begin", "mm", sec.outer_diameter_mm),
+                    f("outer_diameter_end", "mm", sec.outer_diameter_mm),
+                    f("inner_diameter_begin", "mm", sec.inner_diameter_mm),
+                    f("inner_diameter_end", "mm", sec.inner_diameter_mm),
+                ],
+            );
+            b.rel("assembly", &[(shaft, "assembly"), (section, "part")]);
+        }
         let mut ga = vec![
             Attribute {
                 id: "number_of_teeth".into(),
@@ -343,7 +352,8 @@ pub fn write_model(cfg: &RigConfig, results: Option<&ExportResults>) -> Model {
         );
         b.rel("coupling", &[(coupling, "assembly"), (shaft, "side_1")]);
         let [u1, u2] = sc.bearing_positions(cfg.shafts.bearing_spacing_mm);
-        for (n, u) in [(1, u1), (2, u2)] {
+        // Journal bearings only (linear supports are not exported yet).
+        for (n, u, bc) in bc.into_iter().flat_map(|bc| [(1, u1, bc), (2, u2, bc)]) {
             let bearing = b.add(
                 "slide_bearing",
                 &format!("{side} journal bearing {n}"),

@@ -880,8 +880,8 @@ pub fn import_model(m: &Model, file_name: &str, format: &str, opts: &ImportOptio
             )?,
         };
         shafts.push(ShaftConfig {
-            outer_diameter_mm: outer,
-            inner_diameter_mm: inner,
+            outer_diameter_mm: Some(outer),
+            inner_diameter_mm: Some(inner),
             length_mm: length,
             gear_position_mm,
             thrust_bearing_stiffness_n_per_m: req(
@@ -892,6 +892,10 @@ pub fn import_model(m: &Model, file_name: &str, format: &str, opts: &ImportOptio
             )?,
             coupling: coupling_cfg,
             bearing_positions_mm: None,
+            sections: None,
+            supports: [crate::config::Support::Journal, crate::config::Support::Journal],
+            extra_supports: Vec::new(),
+            lumped_masses: Vec::new(),
         });
 
         let slide: Vec<i64> = spart
@@ -1182,8 +1186,8 @@ pub fn import_model(m: &Model, file_name: &str, format: &str, opts: &ImportOptio
             gear: gear_shaft,
         },
         bearings: BearingsConfig {
-            pinion: pinion_bearing,
-            gear: gear_bearing,
+            pinion: Some(pinion_bearing),
+            gear: Some(gear_bearing),
         },
         lubricant,
         operating,
@@ -1220,6 +1224,7 @@ pub fn import_model(m: &Model, file_name: &str, format: &str, opts: &ImportOptio
             .to_string(),
         components: ctx.prov.clone(),
         ignored: ignored.clone(),
+        defaulted: Vec::new(),
     });
     Ok(Import {
         config,
