@@ -223,13 +223,15 @@ use gearsweep::shaft::{generalized_eigen, HollowSection, Material, Rig};
 use nalgebra::{DMatrix, SMatrix};
 
 /// A point part of the transfer-matrix beam: at `z` (m from the left end), a mass
-/// (kg), a diametral inertia (kg·m²), a lateral spring to ground (N/m).
+/// (kg), a diametral inertia (kg·m²), a lateral spring (N/m) and a tilting spring
+/// (N·m/rad) to ground.
 #[derive(Clone, Copy)]
 struct Point {
     z: f64,
     mass: f64,
     inertia: f64,
     spring: f64,
+    tilt: f64,
 }
 
 /// Planar Timoshenko beam (rotary inertia and shear, κ of Hutchinson as in the model)
@@ -237,7 +239,7 @@ struct Point {
 /// method (Pestel & Leckie 1963): state s = [w, ψ, M/EI₀, V/EI₀] with
 ///   w' = ψ + V/(κGA), ψ' = M/EI, M' = −V − ρIω²ψ, V' = −ρAω²w,
 /// the field matrix of a segment exp(A ℓ) exact for the uniform segment, point
-/// matrices ΔV = (k − mω²) w, ΔM = −Jω² ψ. Independent of the finite elements.
+/// matrices ΔV = (k − mω²) w, ΔM = (k_t − Jω²) ψ. Independent of the finite elements.
 struct TransferBeam {
     segments: Vec<(f64, HollowSection)>,
     points: Vec<Point>,
@@ -267,7 +269,7 @@ impl TransferBeam {
     fn point(p: &Point, w: f64) -> M4 {
         let mut m = M4::identity();
         m[(3, 0)] = (p.spring - p.mass * w * w) / Self::EI0;
-        m[(2, 1)] = -p.inertia * w * w / Self::EI0;
+        m[(2, 1)] = (p.tilt - p.inertia * w * w) / Self::EI0;
         m
     }
 
@@ -301,34 +303,9 @@ impl TransferBeam {
         t[(rows[0], cols[0])] * t[(rows[1], cols[1])] - t[(rows[0], cols[1])] * t[(rows[1], cols[0])]
     }
 
-    /// The first `n` natural frequencies (Hz) above 1 Hz: sign changes of the
-    /// determinant on a 0.5 Hz grid, refined by bisection to 1e-9 relative.
+    /// The first `n` natural frequencies (Hz) above 1 Hz.
     fn frequencies_hz(&self, n: usize, free: bool) -> Vec<f64> {
-        let tau = std::f64::consts::TAU;
-        let mut out = Vec::new();
-        let mut f0 = 1.0;
-        let mut d0 = self.det(tau * f0, free);
-        while out.len() < n && f0 < 20_000.0 {
-            let f1 = f0 + 0.5;
-            let d1 = self.det(tau * f1, free);
-            if d0.signum() != d1.signum() {
-                let (mut a, mut b, mut da) = (f0, f1, d0);
-                while (b - a) > 1e-9 * b {
-                    let c = 0.5 * (a + b);
-                    let dc = self.det(tau * c, free);
-                    if dc.signum() == da.signum() {
-                        a = c;
-                        da = dc;
-                    } else {
-                        b = c;
-                    }
-                }
-                out.push(0.5 * (a + b));
-            }
-            f0 = f1;
-            d0 = d1;
-        }
-        out
+        roots_hz(&|w| self.det(w, free), n)
     }
 }
 
@@ -450,10 +427,11 @@ fn stepped_shaft_mesh_puts_nodes_at_the_steps() {
 #[test]
 fn stepped_free_free_and_simply_supported_beams_match_the_transfer_matrix() {
     // Source: transfer-matrix solution of the same Timoshenko stepped beam (above).
-    // Tolerance 2e-4 on the first three bending frequencies: the FE error of this mesh
-    // (24 elements in the longest span) is below 5e-5 by a run at 48 per span, so
-    // 2e-4 leaves room without hiding a wrong section (a section off by 1 mm in
-    // diameter moves a frequency by ≥ 3e-3).
+    // Tolerance 2e-4 on the first three bending frequencies. Convergence of the FE
+    // towards it (free-free, measured when the test was written): 12 elements in the
+    // longest span 1.5e-5 / 7.9e-5 / 2.5e-4, 24: 4.0e-6 / 2.1e-5 / 6.8e-5, 48: 1.0e-6 /
+    // 5.4e-6 / 1.7e-5 (fourth order). A section off by 1 mm in diameter (85 → 86 mm)
+    // moves the frequencies by 1.2e-2 / 2.2e-3 / 3.4e-3, ten times the tolerance.
     let cfg = parse(&stepped_rig_config(24)).unwrap();
     let rig = Rig::from_config(&cfg).unwrap();
     let tm = stepped_transfer_beam(&cfg);
@@ -469,4 +447,220 @@ fn stepped_free_free_and_simply_supported_beams_match_the_transfer_matrix() {
     let fe = fe_frequencies(&sub(&m), &sub(&k), 3);
     let exact = tm.frequencies_hz(3, false);
     assert_close("simply supported stepped", &fe, &exact, 2e-4);
+}
+
+/// Planar (u_x, θ_y) matrices of the pinion line of the assembled rig: shaft elements,
+/// couplings and extra supports (K_S + K_C), the main supports (a linear one adds its
+/// own stiffness), M with the gear disk and the lumped masses. The mesh is left out,
+/// so the pinion line is on its own.
+fn planar_rig_pinion(rig: &Rig) -> (DMatrix<f64>, DMatrix<f64>) {
+    let n = rig.dof_count();
+    let mut k = &rig.stiffness_shafts + &rig.stiffness_couplings;
+    rig.add_bearing_stiffness(&mut k, &gearsweep::shaft::isotropic_bearings(0.0));
+    let sh = &rig.shafts[0];
+    let dofs: Vec<usize> = (0..sh.node_z.len())
+        .flat_map(|i| [sh.node_dofs(i)[0], sh.node_dofs(i)[4]])
+        .collect();
+    assert!(dofs.iter().all(|&d| d < n));
+    let sub = |a: &DMatrix<f64>| DMatrix::from_fn(dofs.len(), dofs.len(), |i, j| a[(dofs[i], dofs[j])]);
+    (sub(&rig.mass), sub(&k))
+}
+
+fn linear_support(k: f64, kt: f64) -> Value {
+    json!({"kind": "linear", "stiffness_n_per_m": [[k, 0.0], [0.0, k]], "tilting_stiffness_n_m_per_rad": kt})
+}
+
+#[test]
+fn rig_with_linear_supports_extra_support_and_lumped_mass_matches_the_transfer_matrix() {
+    // Source: transfer-matrix solution (above) of the stepped pinion line with the same
+    // point parts: coupling spring 1e7 N/m at the coupling end, linear main supports
+    // (2e8 N/m, tilting 1e5 N·m/rad) at 0 and 1280 mm, an extra support 5e7 N/m at
+    // 1000 mm, a lumped mass (12.5 kg, I_d 0.04 kg·m²) at 1100 mm and the rigid gear
+    // disk at 640 mm. Tolerance 2e-4 as for the bare stepped beam (same mesh).
+    let mut v = stepped_rig_config(24);
+    let p = &mut v["shafts"]["pinion"];
+    p["supports"] = json!([linear_support(2e8, 1e5), linear_support(2e8, 1e5)]);
+    p["extra_supports"] = json!([{"position_mm": 1000, "stiffness_n_per_m": [[5e7, 0], [0, 5e7]]}]);
+    p["lumped_masses"] = json!([{"position_mm": 1100, "mass_kg": 12.5, "polar_inertia_kg_m2": 0.08,
+        "diametral_inertia_kg_m2": 0.04}]);
+    v["bearings"].as_object_mut().unwrap().remove("pinion");
+    let cfg = parse(&v).unwrap();
+    let rig = Rig::from_config(&cfg).unwrap();
+    let (m, k) = planar_rig_pinion(&rig);
+    let fe = fe_frequencies(&m, &k, 4);
+    let disk = rig.shafts[0].gear_disk.unwrap();
+    let mut tm = stepped_transfer_beam(&cfg);
+    let pt = |z_mm: f64, mass: f64, inertia: f64, spring: f64, tilt: f64| Point {
+        z: z_mm * 1e-3,
+        mass,
+        inertia,
+        spring,
+        tilt,
+    };
+    tm.points = vec![
+        pt(0.0, 0.0, 0.0, 1e7, 0.0),
+        pt(0.0, 0.0, 0.0, 2e8, 1e5),
+        pt(1280.0, 0.0, 0.0, 2e8, 1e5),
+        pt(1000.0, 0.0, 0.0, 5e7, 0.0),
+        pt(1100.0, 12.5, 0.04, 0.0, 0.0),
+        pt(640.0, disk.mass, disk.diametral_inertia, 0.0, 0.0),
+    ];
+    let exact = tm.frequencies_hz(4, true);
+    assert_close("pinion line on linear supports", &fe, &exact, 2e-4);
+}
+
+/// The first `n` roots (Hz, above 1 Hz) of a frequency determinant of ω: sign
+/// changes on a 0.5 Hz grid, bisection to 1e-9 relative.
+fn roots_hz(det: &dyn Fn(f64) -> f64, n: usize) -> Vec<f64> {
+    let tau = std::f64::consts::TAU;
+    let mut out = Vec::new();
+    let mut f0 = 1.0;
+    let mut d0 = det(tau * f0);
+    while out.len() < n && f0 < 20_000.0 {
+        let f1 = f0 + 0.5;
+        let d1 = det(tau * f1);
+        if d0.signum() != d1.signum() {
+            let (mut a, mut b, mut da) = (f0, f1, d0);
+            while (b - a) > 1e-9 * b {
+                let c = 0.5 * (a + b);
+                let dc = det(tau * c);
+                if dc.signum() == da.signum() {
+                    a = c;
+                    da = dc;
+                } else {
+                    b = c;
+                }
+            }
+            out.push(0.5 * (a + b));
+        }
+        f0 = f1;
+        d0 = d1;
+    }
+    out
+}
+
+/// The paper's uniform pinion shaft (70/30 mm, 1280 mm) with a rigid-disk gear body, no
+/// coupling spring, on two linear supports of `k` N/m at its ends (0 and 1280 mm).
+fn pinion_on_linear_supports(k: f64) -> Value {
+    let mut v = spur();
+    v["shafts"]["gear_body"] = "rigid_disk".into();
+    v["shafts"]["elements_per_span"] = 24.into();
+    let p = &mut v["shafts"]["pinion"];
+    p["coupling"]["lateral_stiffness_n_per_m"] = 0.0.into();
+    p["supports"] = json!([linear_support(k, 0.0), linear_support(k, 0.0)]);
+    v["bearings"].as_object_mut().unwrap().remove("pinion");
+    v
+}
+
+#[test]
+fn shaft_on_two_linear_supports_deflects_as_the_closed_form() {
+    // Source: Timoshenko beam on two springs k, central load F (Roark, simply supported
+    // beam, plus the shear term and the spring compliance): reactions F/2 each,
+    // centre deflection δ = F/(2k) + F L³/(48 EI) + F L/(4 κ G A). The shear-deformable
+    // element is exact at the nodes for point loads: tolerance 1e-9 relative.
+    let kspring = 1e8;
+    let cfg = parse(&pinion_on_linear_supports(kspring)).unwrap();
+    let rig = Rig::from_config(&cfg).unwrap();
+    let (_, k) = planar_rig_pinion(&rig);
+    let sh = &rig.shafts[0];
+    let f = 1.0e4;
+    let mut load = nalgebra::DVector::zeros(k.nrows());
+    load[2 * sh.gear_node] = f;
+    let u = k.clone().lu().solve(&load).unwrap();
+    let s = section(70.0, 30.0);
+    let mat = Material::from_config(&cfg.material);
+    let l: f64 = 1.28;
+    let kga = s.shear_coefficient(mat.poisson_ratio) * mat.shear_modulus() * s.area();
+    let delta =
+        f / (2.0 * kspring) + f * l.powi(3) / (48.0 * mat.young_modulus * s.second_moment()) + f * l / (4.0 * kga);
+    let got = u[2 * sh.gear_node];
+    assert!(
+        ((got - delta) / delta).abs() < 1e-9,
+        "δ = {got:e} m, closed form {delta:e} m"
+    );
+    for j in 0..2 {
+        let r = kspring * u[2 * sh.bearing_nodes[j]];
+        assert!(
+            (r - 0.5 * f).abs() < 1e-9 * f,
+            "reaction {j}: {r} N, closed form {} N",
+            0.5 * f
+        );
+    }
+}
+
+#[test]
+fn lumped_mass_lowers_the_first_frequency_as_the_hand_estimate_says() {
+    // Source: Rayleigh's estimate with the static deflection shape of a simply
+    // supported beam with a central mass m (Den Hartog, Mechanical Vibrations §4.3):
+    // ω² = k_b / (m + m_disk + 17/35 m_shaft), k_b = 1/(L³/(48EI) + L/(4κGA)). With
+    // nearly rigid supports (1e12 N/m) and m = 100 kg ≫ the shaft's 31 kg the estimate
+    // is within 0.5% (an upper bound); tolerance 1%. Without the mass the first mode is
+    // well above it: the mass must lower it by the estimated factor.
+    let mut v = pinion_on_linear_supports(1e12);
+    let fe_bare = {
+        let rig = Rig::from_config(&parse(&v).unwrap()).unwrap();
+        let (m, k) = planar_rig_pinion(&rig);
+        fe_frequencies(&m, &k, 1)[0]
+    };
+    v["shafts"]["pinion"]["lumped_masses"] = json!([{"position_mm": 640, "mass_kg": 100.0}]);
+    let cfg = parse(&v).unwrap();
+    let rig = Rig::from_config(&cfg).unwrap();
+    let (m, k) = planar_rig_pinion(&rig);
+    let fe = fe_frequencies(&m, &k, 1)[0];
+    let s = section(70.0, 30.0);
+    let mat = Material::from_config(&cfg.material);
+    let l: f64 = 1.28;
+    let kga = s.shear_coefficient(mat.poisson_ratio) * mat.shear_modulus() * s.area();
+    let kb = 1.0 / (l.powi(3) / (48.0 * mat.young_modulus * s.second_moment()) + l / (4.0 * kga));
+    let m_shaft = mat.density * s.area() * l;
+    let m_disk = rig.shafts[0].gear_disk.unwrap().mass;
+    let estimate = (kb / (100.0 + m_disk + 17.0 / 35.0 * m_shaft)).sqrt() / std::f64::consts::TAU;
+    assert!(
+        ((fe - estimate) / estimate).abs() < 0.01,
+        "FE {fe:.3} Hz, Rayleigh {estimate:.3} Hz"
+    );
+    assert!(fe < 0.6 * fe_bare, "with the mass {fe:.2} Hz, without {fe_bare:.2} Hz");
+}
+
+#[test]
+fn one_section_is_bit_identical_to_the_uniform_shaft() {
+    // The same tube as one section: the same mesh and the same matrices, bit for bit.
+    let uniform = gearsweep::config::builtin(BuiltinRig::PaperSpur);
+    let mut v = spur();
+    stepped(
+        &mut v,
+        json!([{"from_mm": 0, "to_mm": 1280, "outer_diameter_mm": 70, "inner_diameter_mm": 30}]),
+    );
+    let one = parse(&v).unwrap();
+    let (a, b) = (Rig::from_config(&uniform).unwrap(), Rig::from_config(&one).unwrap());
+    assert_eq!(a.shafts, b.shafts);
+    assert_eq!(a.mass, b.mass);
+    assert_eq!(a.stiffness_shafts, b.stiffness_shafts);
+    assert_eq!(a.stiffness_couplings, b.stiffness_couplings);
+    assert_eq!(a.gyroscopic, b.gyroscopic);
+}
+
+#[test]
+fn section_diameters_are_sweep_paths() {
+    // `shafts.pinion.sections.1.outer_diameter_mm`: a list index as a path segment.
+    let mut v = spur();
+    stepped(&mut v, two_equal_sections());
+    gearsweep::sweep::cases::apply_number(
+        &mut v,
+        "axes[0].path",
+        "shafts.pinion.sections.1.outer_diameter_mm",
+        75.0,
+    )
+    .unwrap();
+    let c = parse(&v).unwrap();
+    assert_eq!(c.shafts.pinion.resolved_sections()[1].outer_diameter_mm, 75.0);
+    let e = gearsweep::sweep::cases::apply_number(
+        &mut v,
+        "axes[0].path",
+        "shafts.pinion.sections.2.outer_diameter_mm",
+        75.0,
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("is a list of 2"), "{e}");
 }
