@@ -664,3 +664,117 @@ fn section_diameters_are_sweep_paths() {
     .to_string();
     assert!(e.contains("is a list of 2"), "{e}");
 }
+
+// ---------------------------------------------------------------------------
+// The dynamic run with extra supports and lumped masses.
+// ---------------------------------------------------------------------------
+
+fn short_run(cfg: &RigConfig) -> gearsweep::dynamics::CaseResult {
+    use gearsweep::dynamics::{run_case, CaseSpec, RunOptions};
+    let mut c = cfg.clone();
+    c.simulation.set_mesh_periods(4);
+    let spec = CaseSpec::new(
+        &c,
+        c.operating.speed_rad_s,
+        c.operating.torque_n_m,
+        c.shafts.bearing_spacing_mm,
+    );
+    run_case(
+        &spec,
+        &mut gearsweep::backend::CpuBackend::new(),
+        &RunOptions::default(),
+    )
+    .0
+}
+
+/// The static start of a config: the model and its equilibrium.
+fn static_state(cfg: &RigConfig) -> (gearsweep::dynamics::CaseModel, gearsweep::dynamics::StaticState) {
+    use gearsweep::dynamics::{static_start, CaseModel, CaseSpec};
+    let spec = CaseSpec::new(
+        cfg,
+        cfg.operating.speed_rad_s,
+        cfg.operating.torque_n_m,
+        cfg.shafts.bearing_spacing_mm,
+    );
+    let mut model = CaseModel::new(&spec).unwrap();
+    let s = static_start(&mut model).unwrap();
+    (model, s)
+}
+
+#[test]
+fn lumped_mass_and_extra_support_carry_their_share_of_the_static_loads() {
+    // Source: static force balance. (1) A lumped mass m at the node of bearing 2 (the
+    // pinion shaft's end, 1280 mm) hangs on that bearing: its film force grows by m·g
+    // upwards and bearing 1 keeps its load (1% of m·g: the datum and the mesh shift a
+    // little). (2) An extra support on the gear shaft takes F_s = −K u (u the total
+    // displacement of its node, datum + X): the gear shaft's two film forces together
+    // change by −F_s (2% of |F_s|, the mesh force moves with the operating centre
+    // distance).
+    let (_, base) = static_state(&gearsweep::config::builtin(BuiltinRig::PaperSpur));
+    let mut v = spur();
+    let m = 8.0;
+    v["shafts"]["pinion"]["lumped_masses"] = json!([{"position_mm": 1280, "mass_kg": m,
+        "polar_inertia_kg_m2": 0.02, "diametral_inertia_kg_m2": 0.012, "name": "hub"}]);
+    let (_, hub) = static_state(&parse(&v).unwrap());
+    let g = 9.81 * m;
+    let d = |a: [f64; 2], b: [f64; 2]| [a[0] - b[0], a[1] - b[1]];
+    let d2 = d(hub.bearing_forces[1], base.bearing_forces[1]);
+    assert!(
+        d2[0].hypot(d2[1] - g) < 0.01 * g,
+        "bearing 2 film force change {d2:?} N, m·g = {g} N upwards"
+    );
+    let d1 = d(hub.bearing_forces[0], base.bearing_forces[0]);
+    assert!(d1[0].hypot(d1[1]) < 0.01 * g, "bearing 1 film force change {d1:?} N");
+
+    let mut v = spur();
+    let k = 2e8;
+    v["shafts"]["gear"]["extra_supports"] = json!([{"position_mm": 1300,
+        "stiffness_n_per_m": [[k, 0], [0, k]], "damping_n_s_per_m": [[3e3, 0], [0, 3e3]]}]);
+    let (model, sup) = static_state(&parse(&v).unwrap());
+    let node = model.rig.shafts[1].extra_supports[0].node;
+    let u = [sup.datum[node] + sup.x[node], sup.datum[node + 1] + sup.x[node + 1]];
+    let fs = [-k * u[0], -k * u[1]];
+    let sum = |s: &gearsweep::dynamics::StaticState| {
+        [
+            s.bearing_forces[2][0] + s.bearing_forces[3][0],
+            s.bearing_forces[2][1] + s.bearing_forces[3][1],
+        ]
+    };
+    let change = d(sum(&sup), sum(&base));
+    let miss = (change[0] + fs[0]).hypot(change[1] + fs[1]);
+    assert!(fs[0].hypot(fs[1]) > 100.0, "the support carries {fs:?} N");
+    assert!(
+        miss < 0.02 * fs[0].hypot(fs[1]),
+        "gear films change by {change:?} N, support force {fs:?} N"
+    );
+}
+
+#[test]
+fn journal_bearings_with_an_extra_linear_support_and_a_lumped_mass_run() {
+    // A short run with both parts completes with the four journal bearings' outputs.
+    let mut v = spur();
+    v["shafts"]["gear"]["extra_supports"] = json!([{"position_mm": 1300,
+        "stiffness_n_per_m": [[2e8, 0], [0, 2e8]], "damping_n_s_per_m": [[3e3, 0], [0, 3e3]]}]);
+    v["shafts"]["pinion"]["lumped_masses"] = json!([{"position_mm": 1100, "mass_kg": 8.0,
+        "polar_inertia_kg_m2": 0.02, "diametral_inertia_kg_m2": 0.012}]);
+    let r = short_run(&parse(&v).unwrap());
+    assert_eq!(r.status, "ok");
+    assert_eq!(r.bearings.len(), 4);
+    assert!(r.dte_rms_um.is_finite() && r.dte_rms_um > 0.0, "{}", r.dte_rms_um);
+}
+
+#[test]
+fn a_linear_main_support_is_refused_by_the_dynamic_run_naming_the_key() {
+    let mut v = spur();
+    v["shafts"]["gear"]["supports"] = json!([{"kind": "journal"}, linear_support(5e8, 0.0)]);
+    let cfg = parse(&v).unwrap();
+    let r = short_run(&cfg);
+    assert!(
+        r.status.contains("shafts.gear.supports[1].kind") && r.status.contains("not yet supported"),
+        "{}",
+        r.status
+    );
+    // The modal analysis takes it.
+    let m = gearsweep::shaft::rig_modes::rig_modes(&cfg, 1e9, cfg.shafts.bearing_spacing_mm, 6, 1000.0).unwrap();
+    assert_eq!(m.report.frequencies_hz.len(), 6);
+}
