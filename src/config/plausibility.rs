@@ -238,12 +238,12 @@ fn shaft_warnings(cfg: &RigConfig) -> Vec<String> {
     for (i, (key, sh)) in [("pinion", &s.pinion), ("gear", &s.gear)].into_iter().enumerate() {
         let pos = sh.bearing_positions(s.bearing_spacing_mm);
         if let (Some(_), Some(b)) = (&sh.sections, cfg.bearings.of(i)) {
-            for j in 0..2 {
-                let od = sh.section_at(pos[j]).outer_diameter_mm;
-                if matches!(sh.supports[j], Support::Journal) && (od - b.diameter_mm).abs() > 1e-6 {
+            for (j, (&x, sup)) in pos.iter().zip(&sh.supports).enumerate() {
+                let od = sh.section_at(x).outer_diameter_mm;
+                if matches!(sup, Support::Journal) && (od - b.diameter_mm).abs() > 1e-6 {
                     out.push(format!(
-                        "bearings.{key}.diameter_mm = {}: differs from the outer diameter {od} mm of the shaft section at support {j} ({} mm); the bearing keeps its own diameter",
-                        b.diameter_mm, pos[j]
+                        "bearings.{key}.diameter_mm = {}: differs from the outer diameter {od} mm of the shaft section at support {j} ({x} mm); the bearing keeps its own diameter",
+                        b.diameter_mm
                     ));
                 }
             }
@@ -265,8 +265,8 @@ fn shaft_warnings(cfg: &RigConfig) -> Vec<String> {
         }
         let [lo, hi] = LINEAR_SUPPORT_TYPICAL_N_PER_M;
         for (k, m) in stiff {
-            for d in 0..2 {
-                let v = m[d][d];
+            for (d, row) in m.iter().enumerate() {
+                let v = row[d];
                 if v != 0.0 && !(lo..=hi).contains(&v) {
                     out.push(format!(
                         "{k}[{d}][{d}] = {v}: outside the typical range [{lo:e}, {hi:e}] N/m of a linear support (unit N/m?)"
