@@ -108,51 +108,51 @@ fn section_rules_name_key_value_and_rule() {
             .remove("outer_diameter_mm");
     });
     assert_eq!(key, "shafts.pinion.outer_diameter_mm");
-    // A gap.
-    let (key, msg) = reject(|v| {
-        let mut s = two_equal_sections();
-        s[1]["from_mm"] = 210.into();
-        stepped(v, s);
-    });
-    assert_eq!(key, "shafts.pinion.sections[1].from_mm");
-    assert!(msg.contains("= 210") && msg.contains("contiguous"), "{msg}");
-    // An overlap.
-    let (key, _) = reject(|v| {
-        let mut s = two_equal_sections();
-        s[1]["from_mm"] = 190.into();
-        stepped(v, s);
-    });
-    assert_eq!(key, "shafts.pinion.sections[1].from_mm");
-    // Not covering the shaft.
-    let (key, msg) = reject(|v| {
-        let mut s = two_equal_sections();
-        s[1]["to_mm"] = 1200.into();
-        stepped(v, s);
-    });
-    assert_eq!(key, "shafts.pinion.sections[1].to_mm");
-    assert!(msg.contains("length_mm (1280)"), "{msg}");
-    let (key, _) = reject(|v| {
-        let mut s = two_equal_sections();
-        s[0]["from_mm"] = 5.into();
-        stepped(v, s);
-    });
-    assert_eq!(key, "shafts.pinion.sections[0].from_mm");
-    // Bore not below the outer diameter.
-    let (key, msg) = reject(|v| {
-        let mut s = two_equal_sections();
-        s[1]["inner_diameter_mm"] = 70.into();
-        stepped(v, s);
-    });
-    assert_eq!(key, "shafts.pinion.sections[1].inner_diameter_mm");
-    assert!(msg.contains("must be < outer_diameter_mm (70)"), "{msg}");
-    // Journal diameter far from the section under the bearing (bearings at 0 and 1280 mm).
-    let (key, msg) = reject(|v| {
-        let mut s = two_equal_sections();
-        s[0]["outer_diameter_mm"] = 40.into();
-        stepped(v, s);
-    });
-    assert_eq!(key, "bearings.pinion.diameter_mm");
-    assert!(msg.contains("40 mm at 0 mm"), "{msg}");
+    // One section value edited: (section, key, value, key in the error, text in it).
+    for (i, field, value, err_key, text) in [
+        (1, "from_mm", 210.0, "shafts.pinion.sections[1].from_mm", "contiguous"), // a gap
+        (1, "from_mm", 190.0, "shafts.pinion.sections[1].from_mm", "contiguous"), // an overlap
+        (
+            1,
+            "to_mm",
+            1200.0,
+            "shafts.pinion.sections[1].to_mm",
+            "length_mm (1280)",
+        ), // short
+        (
+            0,
+            "from_mm",
+            5.0,
+            "shafts.pinion.sections[0].from_mm",
+            "coupling end (0 mm)",
+        ),
+        (
+            1,
+            "inner_diameter_mm",
+            70.0,
+            "shafts.pinion.sections[1].inner_diameter_mm",
+            "must be < outer_diameter_mm (70)",
+        ),
+        // Journal diameter far from the section under the bearing (bearings at 0 and 1280 mm).
+        (
+            0,
+            "outer_diameter_mm",
+            40.0,
+            "bearings.pinion.diameter_mm",
+            "40 mm at 0 mm",
+        ),
+    ] {
+        let (key, msg) = reject(|v| {
+            let mut s = two_equal_sections();
+            s[i][field] = value.into();
+            stepped(v, s);
+        });
+        assert_eq!(key, err_key, "{msg}");
+        assert!(msg.contains(text), "{msg}");
+        if err_key.ends_with(field) {
+            assert!(msg.contains(&format!("= {value}")), "{msg}");
+        }
+    }
 }
 
 #[test]
