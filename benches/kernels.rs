@@ -6,11 +6,13 @@
 //! says so (benches are not tests).
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
+use gearsweep::backend::reynolds_pack as rp;
 use gearsweep::bearing::{Bearing, DEFAULT_NODES};
+use gearsweep::gpu::KernelExecutor;
 use gearsweep::gpu::{AdapterChoice, GpuContext, GpuKernels};
 use gearsweep::kernels::mesh_contact::{MeshCase, MeshSlice};
 use gearsweep::kernels::reynolds::{self as rk, ReynoldsQuery};
-use gearsweep::kernels::{KernelBatch, KernelExecutor, TwinKernels};
+use gearsweep::kernels::{KernelBatch, TwinKernels};
 use std::time::Duration;
 
 fn pinion_bearing() -> Bearing {
@@ -19,7 +21,7 @@ fn pinion_bearing() -> Bearing {
 
 fn reynolds_batch(n: usize) -> (Vec<rk::ReynoldsSlot>, Vec<ReynoldsQuery>) {
     let b = pinion_bearing();
-    let slot = rk::slot_of(&b, DEFAULT_NODES).unwrap();
+    let slot = rp::slot_of(&b, DEFAULT_NODES).unwrap();
     let c = b.clearance;
     let q = (0..n)
         .map(|i| {
@@ -32,7 +34,7 @@ fn reynolds_batch(n: usize) -> (Vec<rk::ReynoldsSlot>, Vec<ReynoldsQuery>) {
                 mu: 0.025,
                 jacobian: false,
             };
-            rk::prepare(&b, i as u32, &bq).unwrap().0
+            rp::prepare(&b, i as u32, &bq).unwrap().0
         })
         .collect();
     (vec![slot; n], q)

@@ -9,6 +9,7 @@
 //! Library first: the `gearsweep` binary is a thin clap layer over this API.
 
 pub mod backend;
+pub mod batch;
 pub mod bearing;
 pub mod calibrate;
 pub mod config;

@@ -21,13 +21,15 @@
     reason = "fields, queries and outputs are parallel arrays indexed by field"
 )]
 
+use gearsweep::backend::{mesh_pack as mp, reynolds_pack as rp};
 use gearsweep::backend::{Backend, BearingQuery, CpuBackend, GpuBackend, MeshQuery, TwinBackend};
 use gearsweep::bearing::{Bearing, Method, ReynoldsSolver, DEFAULT_NODES};
 use gearsweep::gear::{MeshModel, Slice, Vec12};
+use gearsweep::gpu::KernelExecutor;
 use gearsweep::gpu::{AdapterChoice, GpuContext, GpuKernels};
 use gearsweep::kernels::mesh_contact::{self as mk, MeshCase, MeshSlice};
 use gearsweep::kernels::reynolds::{self as rk, ReynoldsQuery, ReynoldsSlot};
-use gearsweep::kernels::{KernelBatch, KernelExecutor, TwinKernels};
+use gearsweep::kernels::{KernelBatch, TwinKernels};
 use std::f64::consts::PI;
 
 // ---------------------------------------------------------------- tolerances
@@ -204,7 +206,7 @@ fn random_fields(rng: &mut Rng, n: usize) -> Fields {
     let bearings: Vec<Bearing> = (0..n).map(|i| random_bearing(rng, i)).collect();
     let slots = bearings
         .iter()
-        .map(|b| rk::slot_of(b, DEFAULT_NODES).expect("slot"))
+        .map(|b| rp::slot_of(b, DEFAULT_NODES).expect("slot"))
         .collect();
     let queries: Vec<BearingQuery> = bearings
         .iter()
@@ -215,7 +217,7 @@ fn random_fields(rng: &mut Rng, n: usize) -> Fields {
         .iter()
         .zip(&queries)
         .enumerate()
-        .map(|(i, (b, q))| rk::prepare(b, i as u32, q).expect("well-posed"))
+        .map(|(i, (b, q))| rp::prepare(b, i as u32, q).expect("well-posed"))
         .unzip();
     Fields {
         bearings,
@@ -262,7 +264,7 @@ fn reynolds_twin_matches_f64_reference() {
         } else {
             full += 1;
         }
-        let t = rk::solution(b, &f.slots[i], DEFAULT_NODES, q, f.rates[i], &outs[i]).expect("twin solve");
+        let t = rp::solution(b, &f.slots[i], DEFAULT_NODES, q, f.rates[i], &outs[i]).expect("twin solve");
         // Scale of the force: the peak pressure over the projected area.
         let fscale = r.force[0].hypot(r.force[1]) + 1e-6 * r.max_pressure * b.radius * b.length;
         for k in 0..2 {
@@ -296,7 +298,7 @@ fn reynolds_twin_matches_f64_reference() {
             || format!("field {i} inlet flow"),
         );
         if q.jacobian {
-            let a = rk::answer(b, DEFAULT_NODES, q, f.rates[i], &outs[i]).expect("twin");
+            let a = rp::answer(b, DEFAULT_NODES, q, f.rates[i], &outs[i]).expect("twin");
             // Central differences of the f64 solver (fresh solvers: no warm start).
             let c = b.clearance;
             let hx = 1e-6 * c;
@@ -539,15 +541,15 @@ fn random_mesh(rng: &mut Rng, cases: usize) -> Vec<(Vec<Slice>, Vec12)> {
 }
 
 /// Packs random cases; their states are put on the kernel's grid first (as the
-/// backend evaluates a case at X̄, `mk::reference_state`), so that the f64 reference
+/// backend evaluates a case at X̄, `mp::reference_state`), so that the f64 reference
 /// sees the same state.
 fn pack(m: &mut [(Vec<Slice>, Vec12)]) -> (Vec<MeshCase>, Vec<MeshSlice>) {
     for (_, x) in m.iter_mut() {
-        *x = mk::reference_state(x);
+        *x = mp::reference_state(x);
     }
     let q: Vec<MeshQuery<'_>> = m.iter().map(|(s, x)| MeshQuery { slices: s, x: *x }).collect();
     let (mut c, mut s, mut r) = (Vec::new(), Vec::new(), Vec::new());
-    mk::pack(&q, &mut c, &mut s, &mut r);
+    mp::pack(&q, &mut c, &mut s, &mut r);
     (c, s)
 }
 
@@ -568,7 +570,7 @@ fn mesh_twin_matches_f64_reference() {
     let (mut open, mut closed) = (0, 0);
     for (c, (s, x)) in m.iter().enumerate() {
         let (k, f, n) = MeshModel::contact_matrices(s, x);
-        let a = mk::answer(&b.mesh_out[c], x);
+        let a = mp::answer(&b.mesh_out[c], x);
         // What the integrator uses: the net contact force F_M − K_M X (f64 on both sides).
         let (net, net_ref) = (a.force - a.stiffness * x, f - k * x);
         // Round-off scale of a sum of slice loads: f32 forms δ = V·x − g by cancelling

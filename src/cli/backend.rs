@@ -2,8 +2,7 @@
 //! and `bench`.
 
 use anyhow::{bail, Context, Result};
-use gearsweep::backend::{Backend, CpuBackend, GpuBackend};
-use gearsweep::gpu::{self, AdapterChoice};
+use gearsweep::backend::{build_backend, Backend, BackendChoice};
 
 /// Backend selection arguments.
 #[derive(Debug, Clone, clap::Args)]
@@ -18,30 +17,19 @@ pub struct BackendArgs {
 }
 
 impl BackendArgs {
-    /// Builds the backend; prints the choice (and the adapter) on stderr.
+    /// Builds the backend through the library's one factory
+    /// ([`gearsweep::backend::build_backend`]); prints the choice (and the adapter) on stderr.
     pub fn build(&self) -> Result<Box<dyn Backend>> {
-        let choice = AdapterChoice {
-            name: self.adapter.clone(),
-            allow_software: true,
-        };
-        let b: Box<dyn Backend> = match self.backend.as_str() {
-            "cpu" => Box::new(CpuBackend::new()),
-            "gpu" => Box::new(GpuBackend::new(&choice).context("--backend gpu")?),
-            "auto" => {
-                let named = choice.resolved_name().is_some();
-                if named || gpu::hardware_available() {
-                    let hw = AdapterChoice {
-                        allow_software: named,
-                        ..choice
-                    };
-                    Box::new(GpuBackend::new(&hw).context("--backend auto")?)
-                } else {
-                    eprintln!("backend auto: no hardware GPU adapter, using cpu");
-                    Box::new(CpuBackend::new())
-                }
-            }
+        let choice: BackendChoice = match self.backend.as_str() {
+            "cpu" => BackendChoice::Cpu,
+            "gpu" => BackendChoice::Gpu,
+            "auto" => BackendChoice::Auto,
             other => bail!("--backend {other}: expected cpu, gpu or auto"),
         };
+        let b = build_backend(choice, self.adapter.clone()).with_context(|| format!("--backend {}", self.backend))?;
+        if choice == BackendChoice::Auto && b.name().starts_with("cpu") {
+            eprintln!("backend auto: no hardware GPU adapter, using cpu");
+        }
         eprintln!("backend: {}", b.name());
         Ok(b)
     }

@@ -45,14 +45,9 @@ pub enum GpuError {
         /// The device limit (bytes).
         limit: u64,
     },
-    /// The grid is beyond the kernel (one node per thread).
-    #[error("{nodes} circumferential nodes: the Reynolds kernel supports 8 to {max}")]
-    Nodes {
-        /// Nodes asked.
-        nodes: usize,
-        /// Most supported.
-        max: usize,
-    },
+    /// The batch breaks a rule of the kernels themselves (grid, slots).
+    #[error(transparent)]
+    Kernel(#[from] crate::kernels::KernelError),
     /// Read-back failed (buffer mapping, device lost, poll error).
     #[error("read-back of `{what}` failed: {message}")]
     Readback {
@@ -68,15 +63,5 @@ pub enum GpuError {
         what: &'static str,
         /// The timeout (s).
         seconds: f64,
-    },
-    /// A query names a slot that was not declared.
-    #[error("query {query} names bearing slot {slot}, but only {slots} slots are declared")]
-    BadSlot {
-        /// Query index.
-        query: usize,
-        /// Slot named.
-        slot: u32,
-        /// Slots declared.
-        slots: usize,
     },
 }

@@ -1,9 +1,10 @@
 //! Pipelines, persistent buffers and the per-iteration submission.
 
+use super::KernelExecutor;
 use super::{GpuContext, GpuError};
 use crate::kernels::mesh_contact::{MeshOut, SliceOut};
-use crate::kernels::reynolds::{ReynoldsOut, ReynoldsSlot, MAX_NODES};
-use crate::kernels::{DispatchParams, KernelBatch, KernelExecutor, PARAMS_STRIDE};
+use crate::kernels::reynolds::{ReynoldsOut, ReynoldsSlot};
+use crate::kernels::{error as kernel_error, DispatchParams, KernelBatch, PARAMS_STRIDE};
 use std::time::Instant;
 
 /// Accumulated wall time per stage (s) and counts, for the bench breakdown.
@@ -324,12 +325,7 @@ impl KernelExecutor for GpuKernels {
     }
 
     fn set_slots(&mut self, nodes: u32, slots: &[ReynoldsSlot]) -> Result<(), GpuError> {
-        if !(8..=MAX_NODES as u32).contains(&nodes) {
-            return Err(GpuError::Nodes {
-                nodes: nodes as usize,
-                max: MAX_NODES,
-            });
-        }
+        kernel_error::check_nodes(nodes)?;
         let limit = self.limit();
         let d = self.ctx.device.clone();
         self.slots.reserve(&d, std::mem::size_of_val(slots) as u64, limit)?;
@@ -372,15 +368,7 @@ impl KernelExecutor for GpuKernels {
         let t0 = Instant::now();
         let d = self.ctx.device.clone();
         let limit = self.limit();
-        for (i, q) in b.queries.iter().enumerate() {
-            if q.slot as usize >= self.n_slots {
-                return Err(GpuError::BadSlot {
-                    query: i,
-                    slot: q.slot,
-                    slots: self.n_slots,
-                });
-            }
-        }
+        kernel_error::check_slots(&b.queries, self.n_slots)?;
         let nq = b.queries.len();
         let nc = b.cases.len();
         let ns = b.slices.len();

@@ -3,12 +3,15 @@
 //! reused across steps, one command encoder and one submission per Newton
 //! iteration (both kernels), read-back with `map_async` + poll, batches beyond the
 //! dispatch limit split into several dispatches (a dynamic-offset uniform gives each
-//! its first item). The buffer layouts and CPU twins live in [`crate::kernels`].
+//! its first item). The buffer layouts and CPU twins live in [`crate::kernels`]; [`KernelExecutor`]
+//! is what the batch backend drives, implemented here by the device and the twins.
 
 mod context;
 mod error;
 mod executor;
+mod executor_trait;
 
 pub use context::{adapters, hardware_available, AdapterChoice, GpuContext};
 pub use error::GpuError;
 pub use executor::{GpuKernels, StageTimings};
+pub use executor_trait::KernelExecutor;

@@ -13,8 +13,14 @@
 //! | Reynolds field + tangents | `shaders/reynolds.wgsl` | [`reynolds`] |
 //! | mesh-slice contact + K_M/F_M reduction | `shaders/mesh_contact.wgsl` | [`mesh_contact`] |
 
+pub mod error;
 pub mod mesh_contact;
 pub mod reynolds;
+
+/// The executor interface lives with the GPU executor; re-exported at its old path.
+#[doc(hidden)]
+pub use crate::gpu::KernelExecutor;
+pub use error::KernelError;
 
 /// WGSL source of the helpers shared by every kernel (`shaders/common.wgsl`).
 pub const COMMON_WGSL: &str = include_str!("../../shaders/common.wgsl");
@@ -49,7 +55,6 @@ pub const PARAMS_STRIDE: u64 = 256;
 
 const _: () = assert!(std::mem::size_of::<DispatchParams>() == 16);
 
-use crate::gpu::GpuError;
 use mesh_contact::{MeshCase, MeshOut, MeshSlice, SliceOut};
 use reynolds::{ReynoldsOut, ReynoldsQuery, ReynoldsSlot};
 
@@ -71,24 +76,6 @@ pub struct KernelBatch {
     pub slice_out: Vec<SliceOut>,
 }
 
-/// Runs the kernels of a batch: the wgpu executor ([`crate::gpu::GpuKernels`]) or
-/// the CPU twins ([`TwinKernels`]).
-pub trait KernelExecutor: Send {
-    /// Name and adapter for logs and result records.
-    fn name(&self) -> String;
-    /// Declares the bearing slots on an `nodes`-node grid and resets their warm fields.
-    fn set_slots(&mut self, nodes: u32, slots: &[ReynoldsSlot]) -> Result<(), GpuError>;
-    /// The warm fields (N per slot), for tests.
-    fn fields(&mut self) -> Result<Vec<f32>, GpuError>;
-    /// Evaluates both kernels on `batch` (one submission), filling its outputs.
-    fn run(&mut self, batch: &mut KernelBatch) -> Result<(), GpuError>;
-    /// Largest buffer one kernel binding may hold (bytes): a larger mesh batch is
-    /// run in several submissions by [`crate::backend::BatchBackend`].
-    fn max_binding_bytes(&self) -> u64 {
-        u64::MAX
-    }
-}
-
 /// The CPU twins as an executor (serial, f32): the reference of the GPU parity tests.
 #[derive(Debug, Clone, Default)]
 pub struct TwinKernels {
@@ -104,38 +91,29 @@ impl TwinKernels {
     }
 }
 
-impl KernelExecutor for TwinKernels {
-    fn name(&self) -> String {
+impl TwinKernels {
+    /// Name for logs and result records.
+    pub fn name(&self) -> String {
         "cpu twin (f32)".to_string()
     }
 
-    fn set_slots(&mut self, nodes: u32, slots: &[ReynoldsSlot]) -> Result<(), GpuError> {
-        if !(8..=reynolds::MAX_NODES as u32).contains(&nodes) {
-            return Err(GpuError::Nodes {
-                nodes: nodes as usize,
-                max: reynolds::MAX_NODES,
-            });
-        }
+    /// Declares the bearing slots on an `nodes`-node grid and resets their warm fields.
+    pub fn set_slots(&mut self, nodes: u32, slots: &[ReynoldsSlot]) -> Result<(), KernelError> {
+        error::check_nodes(nodes)?;
         self.nodes = nodes;
         self.slots = slots.to_vec();
         self.fields = vec![1.0; slots.len() * nodes as usize];
         Ok(())
     }
 
-    fn fields(&mut self) -> Result<Vec<f32>, GpuError> {
+    /// The warm fields (N per slot); never fails (the signature of the executors').
+    pub fn fields(&self) -> Result<Vec<f32>, KernelError> {
         Ok(self.fields.clone())
     }
 
-    fn run(&mut self, b: &mut KernelBatch) -> Result<(), GpuError> {
-        for (i, q) in b.queries.iter().enumerate() {
-            if q.slot as usize >= self.slots.len() {
-                return Err(GpuError::BadSlot {
-                    query: i,
-                    slot: q.slot,
-                    slots: self.slots.len(),
-                });
-            }
-        }
+    /// Evaluates both twins on `b`, filling its outputs.
+    pub fn run(&mut self, b: &mut KernelBatch) -> Result<(), KernelError> {
+        error::check_slots(&b.queries, self.slots.len())?;
         b.reynolds_out.clear();
         b.reynolds_out.resize(b.queries.len(), ReynoldsOut::default());
         let p = DispatchParams {

@@ -12,8 +12,9 @@
 
 use crate::backend::{Backend, BatchBackend};
 use crate::gpu::GpuError;
+use crate::gpu::KernelExecutor;
 use crate::kernels::reynolds::ReynoldsSlot;
-use crate::kernels::{KernelBatch, KernelExecutor, TwinKernels};
+use crate::kernels::{KernelBatch, TwinKernels};
 
 /// The environment variable that holds the faults.
 pub const ENV: &str = "GEARSWEEP_INJECT_FAULTS";

@@ -19,7 +19,7 @@ use super::records::{check_record, outcome, Outcome, FAILURE_KIND};
 use super::shard::Shard;
 use super::spec::{Sweep, SweepSpec};
 use super::SweepError;
-use crate::backend::{Backend, CpuBackend};
+use crate::backend::Backend;
 use crate::dynamics::{run_batch, CaseResult, CaseSpec, RunOptions};
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
@@ -34,16 +34,7 @@ pub const MANIFEST: &str = "manifest.json";
 /// Name of the results file in a result directory.
 pub const RESULTS: &str = "results.jsonl";
 
-/// Which backend evaluates the nonlinear forces.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum BackendChoice {
-    /// The multi-core f64 CPU backend.
-    Cpu,
-    /// The GPU backend (fails when the build or the machine has none).
-    Gpu,
-    /// The GPU backend when there is one, else the CPU.
-    Auto,
-}
+pub use crate::backend::BackendChoice;
 
 impl std::str::FromStr for BackendChoice {
     type Err = SweepError;
@@ -60,35 +51,13 @@ impl std::str::FromStr for BackendChoice {
     }
 }
 
-/// Builds the backend for `choice`: the one place that maps a choice to an
-/// implementation (the GPU backend plugs in here).
+/// Builds the backend for `choice` through [`crate::backend::build_backend`] (the
+/// one factory), the adapter from `GEARSWEEP_ADAPTER`; errors as [`SweepError::Backend`].
 pub fn make_backend(choice: BackendChoice) -> Result<Box<dyn Backend>, SweepError> {
-    use crate::gpu::AdapterChoice;
-    let gpu = |choice: &AdapterChoice| -> Result<Box<dyn Backend>, SweepError> {
-        crate::backend::GpuBackend::new(choice)
-            .map(|b| Box::new(b) as Box<dyn Backend>)
-            .map_err(|e| SweepError::Backend {
-                name: "gpu".into(),
-                reason: e.to_string(),
-            })
-    };
-    match choice {
-        BackendChoice::Cpu => Ok(Box::new(CpuBackend::new())),
-        // `--backend gpu`: any adapter (GEARSWEEP_ADAPTER picks one by name), software included.
-        BackendChoice::Gpu => gpu(&AdapterChoice::any()),
-        // `auto`: a hardware adapter when there is one (or the named one), else the CPU.
-        BackendChoice::Auto => {
-            let any = AdapterChoice::any();
-            if any.resolved_name().is_some() || crate::gpu::hardware_available() {
-                gpu(&AdapterChoice {
-                    allow_software: any.resolved_name().is_some(),
-                    ..any
-                })
-            } else {
-                Ok(Box::new(CpuBackend::new()))
-            }
-        }
-    }
+    crate::backend::build_backend(choice, None).map_err(|e| SweepError::Backend {
+        name: "gpu".into(),
+        reason: e.to_string(),
+    })
 }
 
 /// The manifest of a result directory.

@@ -10,75 +10,20 @@
 //! ([`GpuBackend`]) or with their CPU twins ([`TwinBackend`]), both kernels in one
 //! submission per Newton iteration ([`Backend::evaluate`]).
 
+pub mod factory;
+pub mod mesh_pack;
+pub mod reynolds_pack;
+
+pub use crate::batch::{BearingAnswer, BearingQuery, MeshAnswer, MeshQuery};
+pub use factory::{build as build_backend, BackendChoice};
+
 use crate::bearing::{Bearing, BearingError, ReynoldsSolver, DEFAULT_NODES};
-use crate::gear::{Mat12, MeshModel, Slice, Vec12};
-use crate::kernels::{mesh_contact as mesh_kernel, reynolds as reynolds_kernel, KernelBatch, KernelExecutor};
+use crate::gear::{Mat12, MeshModel, Vec12};
+use crate::gpu::KernelExecutor;
+use crate::kernels::{mesh_contact as mesh_kernel, KernelBatch};
+use mesh_pack as mesh_kernel_pack;
 use rayon::prelude::*;
-
-/// One bearing evaluation: journal state in bearing slot `slot`.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct BearingQuery {
-    /// Journal centre (m), global frame, from the bearing centre.
-    pub pos: [f64; 2],
-    /// Journal centre velocity (m/s).
-    pub vel: [f64; 2],
-    /// Journal speed (rad/s, signed).
-    pub omega: f64,
-    /// Film viscosity (Pa·s).
-    pub mu: f64,
-    /// Also return ∂F/∂x and ∂F/∂v (the CPU backend: the analytic tangent on the
-    /// field's cavitated set; forward differences only with projected SOR).
-    pub jacobian: bool,
-}
-
-/// Result of one bearing evaluation (SI).
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct BearingAnswer {
-    /// Film force on the journal (N).
-    pub force: [f64; 2],
-    /// ∂F/∂(x, y) (N/m), `dfdx[i][j] = ∂F_i/∂x_j`.
-    pub dfdx: [[f64; 2]; 2],
-    /// ∂F/∂(ẋ, ẏ) (N·s/m).
-    pub dfdv: [[f64; 2]; 2],
-    /// Eccentricity ratio.
-    pub eccentricity_ratio: f64,
-    /// Minimum film thickness (m).
-    pub min_film_thickness: f64,
-    /// Peak pressure (Pa).
-    pub max_pressure: f64,
-    /// Field iterations (Thomas solves or sweeps), perturbed fields included.
-    pub iterations: usize,
-}
-
-/// One case's mesh contact evaluation.
-#[derive(Debug, Clone, Copy)]
-pub struct MeshQuery<'a> {
-    /// Slices on the path of contact at the current mesh position.
-    pub slices: &'a [Slice],
-    /// The 12 DOFs of the two gear nodes (m, rad).
-    pub x: Vec12,
-}
-
-/// Result of one mesh contact evaluation.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct MeshAnswer {
-    /// K_M over the compressed slices.
-    pub stiffness: Mat12,
-    /// F_M = Σ k g V over the compressed slices.
-    pub force: Vec12,
-    /// Number of slices in compression.
-    pub active: usize,
-}
-
-impl Default for MeshAnswer {
-    fn default() -> Self {
-        MeshAnswer {
-            stiffness: Mat12::zeros(),
-            force: Vec12::zeros(),
-            active: 0,
-        }
-    }
-}
+use reynolds_pack as reynolds_kernel;
 
 /// Evaluates the nonlinear forces of a batch.
 pub trait Backend: Send {
@@ -434,7 +379,7 @@ impl<E: KernelExecutor> Backend for BatchBackend<E> {
                 Err(e) => out[i] = Err(e),
             }
         }
-        mesh_kernel::pack(
+        mesh_kernel_pack::pack(
             mesh_queries,
             &mut self.batch.cases,
             &mut self.batch.slices,
@@ -460,7 +405,7 @@ impl<E: KernelExecutor> Backend for BatchBackend<E> {
             out[i] = reynolds_kernel::answer(b, self.nodes, &queries[i], self.rates[k], &self.batch.reynolds_out[k]);
         }
         for ((o, m), xr) in mesh_out.iter_mut().zip(&self.batch.mesh_out).zip(&self.refs) {
-            *o = mesh_kernel::answer(m, xr);
+            *o = mesh_kernel_pack::answer(m, xr);
         }
     }
 }
