@@ -129,6 +129,9 @@ struct CaseRun {
     y_prev: V20,
     f: V20,
     jf: M20,
+    /// LU of the Newton matrix I − G ∂f/∂y of the last iteration (step level `jac_level`).
+    jac_lu: nalgebra::LU<f64, nalgebra::Const<NONLINEAR_DOFS>, nalgebra::Const<NONLINEAR_DOFS>>,
+    jac_level: u32,
     last_dy: V20,
     slices: Vec<Slice>,
     active_prev: usize,
@@ -240,6 +243,8 @@ impl CaseRun {
             y_prev: V20::zeros(),
             f: V20::zeros(),
             jf: M20::zeros(),
+            jac_lu: M20::identity().lu(),
+            jac_level: u32::MAX,
             last_dy: V20::zeros(),
             slices: Vec::new(),
             active_prev: usize::MAX,
@@ -410,8 +415,15 @@ impl CaseRun {
             }
         }
         let r = self.y - self.y_lin - st.g * f;
-        let jac = M20::identity() - st.g * jf;
-        let dy = match jac.lu().solve(&(-r)) {
+        // J = I − G ∂f/∂y and its LU are reused when ∂f/∂y is bit-equal to the previous
+        // iteration's of this step (same mesh contact set, bearing Jacobians not
+        // refreshed: the usual second iteration), so the step is exactly the same.
+        let reuse = self.iterations > 0 && self.jac_level == level && self.jf == jf;
+        if !reuse {
+            self.jac_lu = (M20::identity() - st.g * jf).lu();
+            self.jac_level = level;
+        }
+        let dy = match self.jac_lu.solve(&(-r)) {
             Some(d) => d,
             None => {
                 self.failed = Some(DynamicsError::Singular);

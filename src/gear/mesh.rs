@@ -352,15 +352,33 @@ impl MeshModel {
     /// slices in compression at the state X (12 DOFs): the contact contributes
     /// K_M X − F_M to the internal forces. Returns (K_M, F_M, number of slices in contact).
     pub fn contact_matrices(slices: &[Slice], x: &Vec12) -> (Mat12, Vec12, usize) {
+        // The upper triangle only, in place: (v_i v_j) k_s is the same product in the
+        // same order as the outer product v vᵀ k_s, and v_i v_j = v_j v_i exactly, so the
+        // mirrored matrix is bit-identical to summing the full outer products (78 instead
+        // of 3 × 144 flops per slice, no 12 × 12 temporaries).
         let mut k = Mat12::zeros();
         let mut f = Vec12::zeros();
         let mut n = 0;
         for s in slices {
             let d = s.v.dot(x) - s.gap;
             if d > 0.0 {
-                k += s.v * s.v.transpose() * s.stiffness;
-                f += s.v * (s.stiffness * s.gap);
+                let v = &s.v;
+                for c in 0..12 {
+                    let vc = v[c];
+                    for r in 0..=c {
+                        k[(r, c)] += v[r] * vc * s.stiffness;
+                    }
+                }
+                let kg = s.stiffness * s.gap;
+                for r in 0..12 {
+                    f[r] += v[r] * kg;
+                }
                 n += 1;
+            }
+        }
+        for c in 0..12 {
+            for r in c + 1..12 {
+                k[(r, c)] = k[(c, r)];
             }
         }
         (k, f, n)
