@@ -322,22 +322,38 @@ impl ReynoldsSolver {
         let m = self.di.len();
         let dt = self.dtheta;
         let k8 = 8.0 / (15.0 * dt * dt);
-        for i in 0..n {
-            self.h[i] = film(self.cos_n[i], self.sin_n[i], x, y);
-            self.hm[i] = film(self.cos_m[i], self.sin_m[i], x, y);
+        // Slices of known length (no bounds checks in the loops); same arithmetic.
+        for (((h, hm), (&cn, &sn)), (&cm, &sm)) in self.h[..n]
+            .iter_mut()
+            .zip(&mut self.hm[..n])
+            .zip(self.cos_n[..n].iter().zip(&self.sin_n[..n]))
+            .zip(self.cos_m[..n].iter().zip(&self.sin_m[..n]))
+        {
+            *h = film(cn, sn, x, y);
+            *hm = film(cm, sm, x, y);
         }
+        let beta = self.beta;
+        let hm_w = &self.hm[g..g + m + 1];
+        let h_w = &self.h[g + 1..g + 1 + m];
+        let cos_w = &self.cos_n[g + 1..g + 1 + m];
+        let sin_w = &self.sin_n[g + 1..g + 1 + m];
+        let (lo, up, di, rhs) = (
+            &mut self.lo[..m],
+            &mut self.up[..m],
+            &mut self.di[..m],
+            &mut self.rhs[..m],
+        );
         for kk in 0..m {
-            let i = g + 1 + kk;
-            let hl = self.hm[i - 1];
-            let hr = self.hm[i];
-            let hi = self.h[i];
+            let hl = hm_w[kk];
+            let hr = hm_w[kk + 1];
+            let hi = h_w[kk];
             let a = k8 * hl * hl * hl;
             let b = k8 * hr * hr * hr;
-            self.lo[kk] = a;
-            self.up[kk] = b;
-            self.di[kk] = a + b + self.beta * hi * hi * hi;
-            let hdot = film_rate(self.cos_n[i], self.sin_n[i], vx, vy);
-            self.rhs[kk] = -(2.0 / 3.0) * (omega * (hr - hl) / dt + 2.0 * hdot);
+            lo[kk] = a;
+            up[kk] = b;
+            di[kk] = a + b + beta * hi * hi * hi;
+            let hdot = film_rate(cos_w[kk], sin_w[kk], vx, vy);
+            rhs[kk] = -(2.0 / 3.0) * (omega * (hr - hl) / dt + 2.0 * hdot);
         }
         self.rhs[0] += self.lo[0] * ps;
         self.rhs[m - 1] += self.up[m - 1] * ps;
@@ -369,44 +385,57 @@ impl ReynoldsSolver {
         let max_it = m + 5;
         let mut flips = 0usize;
         for it in 1..=max_it {
-            // Thomas: rows d x_k − l x_{k−1} − u x_{k+1} = r, active rows x_k = 0.
+            // Thomas: rows d x_k − l x_{k−1} − u x_{k+1} = r, active rows x_k = 0. The first
+            // row's l·c'₋₁ and l·d'₋₁ are 0·0 (l = 0 there), so one formula serves every
+            // row with the same result; slices of length m keep the loops free of bounds
+            // checks.
+            let (lo, di, up, rhs) = (&self.lo[..m], &self.di[..m], &self.up[..m], &self.rhs[..m]);
+            let active = &mut self.active[..m];
+            let (cp, dp) = (&mut self.cp[..m], &mut self.dp[..m]);
+            let (mut c_prev, mut d_prev) = (0.0f64, 0.0f64);
             for kk in 0..m {
-                let (l, d, u, r) = if self.active[kk] {
+                let (l, d, u, r) = if active[kk] {
                     (0.0, 1.0, 0.0, 0.0)
                 } else {
                     (
-                        if kk > 0 { self.lo[kk] } else { 0.0 },
-                        self.di[kk],
-                        if kk + 1 < m { self.up[kk] } else { 0.0 },
-                        self.rhs[kk],
+                        if kk > 0 { lo[kk] } else { 0.0 },
+                        di[kk],
+                        if kk + 1 < m { up[kk] } else { 0.0 },
+                        rhs[kk],
                     )
                 };
-                if kk == 0 {
-                    self.cp[0] = -u / d;
-                    self.dp[0] = r / d;
+                let (c, dd) = if kk == 0 {
+                    (-u / d, r / d)
                 } else {
-                    let den = d + l * self.cp[kk - 1];
-                    self.cp[kk] = -u / den;
-                    self.dp[kk] = (r + l * self.dp[kk - 1]) / den;
-                }
+                    let den = d + l * c_prev;
+                    (-u / den, (r + l * d_prev) / den)
+                };
+                cp[kk] = c;
+                dp[kk] = dd;
+                c_prev = c;
+                d_prev = dd;
             }
-            self.p[off + m - 1] = self.dp[m - 1];
+            let pw = &mut self.p[off..off + m];
+            let mut next = dp[m - 1];
+            pw[m - 1] = next;
             for kk in (0..m - 1).rev() {
-                self.p[off + kk] = self.dp[kk] - self.cp[kk] * self.p[off + kk + 1];
+                next = dp[kk] - cp[kk] * next;
+                pw[kk] = next;
             }
             flips = 0;
+            let p = &self.p;
             for kk in 0..m {
                 let i = off + kk;
-                if self.active[kk] {
-                    let left = if kk > 0 { self.lo[kk] * self.p[i - 1] } else { 0.0 };
-                    let right = if kk + 1 < m { self.up[kk] * self.p[i + 1] } else { 0.0 };
-                    let lambda = -left - right - self.rhs[kk];
+                if active[kk] {
+                    let left = if kk > 0 { lo[kk] * p[i - 1] } else { 0.0 };
+                    let right = if kk + 1 < m { up[kk] * p[i + 1] } else { 0.0 };
+                    let lambda = -left - right - rhs[kk];
                     if lambda < -tiny {
-                        self.active[kk] = false;
+                        active[kk] = false;
                         flips += 1;
                     }
-                } else if self.p[i] < -tiny / self.di[kk] {
-                    self.active[kk] = true;
+                } else if p[i] < -tiny / di[kk] {
+                    active[kk] = true;
                     flips += 1;
                 }
             }

@@ -146,6 +146,7 @@ impl ToothProfile {
         let mut theta_max = vec![f64::NEG_INFINITY; RADII];
         let phi_max = 14.0 * mt / r;
         let mut polar: Vec<(f64, f64, f64)> = vec![(0.0, 0.0, 0.0); outline.len()];
+        let mut angle: Vec<f64> = vec![f64::NAN; outline.len()];
         for s in 0..=ROLL_STEPS {
             let phi = -phi_max + 2.0 * phi_max * s as f64 / ROLL_STEPS as f64;
             let (sn, cs) = phi.sin_cos();
@@ -158,13 +159,20 @@ impl ToothProfile {
                 // segments that cross [r_f, r_a] — most positions lie outside.
                 *p = ((x * x + y * y).sqrt(), x, y);
             }
-            for w in polar.windows(2) {
-                let ((r0, x0, y0), (r1, x1, y1)) = (w[0], w[1]);
+            // Polar angles on demand, each point's at most once per position (a point
+            // ends one segment and starts the next).
+            angle.iter_mut().for_each(|a| *a = f64::NAN);
+            for j in 0..polar.len().saturating_sub(1) {
+                let ((r0, x0, y0), (r1, x1, y1)) = (polar[j], polar[j + 1]);
                 let (lo, hi) = if r0 <= r1 { (r0, r1) } else { (r1, r0) };
                 if hi < rf || lo > ra {
                     continue;
                 }
-                let (t0, t1) = (x0.atan2(y0), x1.atan2(y1));
+                if angle[j].is_nan() {
+                    angle[j] = x0.atan2(y0);
+                }
+                angle[j + 1] = x1.atan2(y1);
+                let (t0, t1) = (angle[j], angle[j + 1]);
                 let k0 = radii.partition_point(|&x| x < lo);
                 let k1 = radii.partition_point(|&x| x <= hi);
                 for k in k0..k1 {
