@@ -157,6 +157,19 @@ struct CaseRun {
     bearing_jac: [BearingJacobian; 4],
 }
 
+/// y += A x for a column-major A (n × k), column after column: the same products
+/// x_j a_ij summed in the same order as nalgebra's `y.gemv(1.0, A, x, 1.0)` (so
+/// bit-identical), on contiguous column slices the compiler vectorises.
+fn gemv_acc(y: &mut [f64], a: &DMatrix<f64>, x: &[f64]) {
+    let n = y.len();
+    assert!(a.nrows() == n && a.ncols() == x.len());
+    for (col, &xj) in a.as_slice().chunks_exact(n).zip(x) {
+        for (yi, &aij) in y.iter_mut().zip(col) {
+            *yi += xj * aij;
+        }
+    }
+}
+
 fn scale_of(i: usize) -> f64 {
     // Rotations of the mesh nodes (indices 3–5 and 9–11) weighted by 0.1 m.
     if (3..6).contains(&i) || (9..12).contains(&i) {
@@ -299,10 +312,10 @@ impl CaseRun {
         self.scratch.copy_from(&self.a);
         self.scratch.axpy(a0, &self.x, 1.0);
         self.scratch.axpy(4.0 / dt, &self.v, 1.0);
-        self.rhs.gemv(1.0, &self.sys.mass, &self.scratch, 1.0);
+        gemv_acc(self.rhs.as_mut_slice(), &self.sys.mass, self.scratch.as_slice());
         self.scratch.copy_from(&self.v);
         self.scratch.axpy(a1, &self.x, 1.0);
-        self.rhs.gemv(1.0, &self.sys.damping, &self.scratch, 1.0);
+        gemv_acc(self.rhs.as_mut_slice(), &self.sys.damping, self.scratch.as_slice());
         // Mass unbalance: m e Ω² rotating with each gear body (mesh DOFs 0, 1 and 6, 7 are
         // the first reduced coordinates).
         let op = &self.model.config.operating;
@@ -464,7 +477,7 @@ impl CaseRun {
         // A = (X₁ − X) a0 − V (4/dt) − A and V = (X₁ − X) a1 − V (no allocation per step).
         let x1 = &mut self.scratch;
         x1.copy_from(&self.rhs);
-        x1.gemv(1.0, &st.phi, &f, 1.0);
+        gemv_acc(x1.as_mut_slice(), &st.phi, f.as_slice());
         let c_v = 4.0 / dt;
         for i in 0..x1.len() {
             let d = x1[i] - self.x[i];
