@@ -1,11 +1,13 @@
 //! Cost of one coupled case (issue 5): the set-up (assembly, modal damping, static
 //! start with the thermal loop) and the time stepping, measured as two run lengths so
-//! that the per-case-step cost is their slope. `GEARSWEEP_BENCH_QUICK=1` shrinks it.
+//! that the per-case-step cost is their slope; and the f64 mesh contact of one case
+//! (issue 14). `GEARSWEEP_BENCH_QUICK=1` shrinks it.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use gearsweep::backend::CpuBackend;
 use gearsweep::config::{builtin, BuiltinRig};
 use gearsweep::dynamics::{run_case, static_start, CaseModel, CaseSpec, RunOptions};
+use gearsweep::gear::{MeshModel, Slice, Vec12};
 use std::hint::black_box;
 use std::time::Duration;
 
@@ -40,6 +42,16 @@ fn bench(c: &mut Criterion) {
             })
         });
     }
+    // The f64 mesh contact of one case (the CPU backend's per-iteration mesh call): the
+    // paper rig's slices at ξ = 0.3 at the quasi-static contact of the design torque.
+    let m = CaseModel::new(&spec(8)).unwrap();
+    let qs = m.mesh.quasi_static(0.3, m.mesh.design_force()).unwrap();
+    let slices: Vec<Slice> = qs.slices.iter().map(|(s, _)| s.clone()).collect();
+    let mut x = Vec12::zeros();
+    x[5] = qs.transmission_error / m.mesh.geometry.pinion.rb();
+    g.bench_function(format!("mesh_contact_f64_{}slices", slices.len()), |b| {
+        b.iter(|| black_box(MeshModel::contact_matrices(black_box(&slices), black_box(&x))))
+    });
     g.finish();
 }
 
