@@ -28,7 +28,8 @@ use super::reduction::Reduced;
 use super::results::{BearingResult, CaseResult, HistoryRow};
 use super::static_start::{static_start, StaticState};
 use super::DynamicsError;
-use crate::backend::{Backend, BearingAnswer, BearingQuery, MeshAnswer, MeshQuery};
+use crate::backend::Backend;
+use crate::batch::{BearingAnswer, BearingQuery, MeshAnswer, MeshQuery};
 use crate::bearing::BearingError;
 use crate::gear::root_stress::{stress_ratio, RootSection};
 use crate::gear::{analysis, Slice, Vec12};
@@ -128,6 +129,9 @@ struct CaseRun {
     y_prev: V20,
     f: V20,
     jf: M20,
+    /// LU of the Newton matrix I − G ∂f/∂y of the last iteration (step level `jac_level`).
+    jac_lu: nalgebra::LU<f64, nalgebra::Const<NONLINEAR_DOFS>, nalgebra::Const<NONLINEAR_DOFS>>,
+    jac_level: u32,
     last_dy: V20,
     slices: Vec<Slice>,
     active_prev: usize,
@@ -151,6 +155,19 @@ struct CaseRun {
     constant_mesh: Option<f64>,
     /// Bearing Jacobians (∂F/∂x, ∂F/∂v) of the current step's first iteration.
     bearing_jac: [BearingJacobian; 4],
+}
+
+/// y += A x for a column-major A (n × k), column after column: the same products
+/// x_j a_ij summed in the same order as nalgebra's `y.gemv(1.0, A, x, 1.0)` (so
+/// bit-identical), on contiguous column slices the compiler vectorises.
+fn gemv_acc(y: &mut [f64], a: &DMatrix<f64>, x: &[f64]) {
+    let n = y.len();
+    assert!(a.nrows() == n && a.ncols() == x.len());
+    for (col, &xj) in a.as_slice().chunks_exact(n).zip(x) {
+        for (yi, &aij) in y.iter_mut().zip(col) {
+            *yi += xj * aij;
+        }
+    }
 }
 
 fn scale_of(i: usize) -> f64 {
@@ -239,6 +256,8 @@ impl CaseRun {
             y_prev: V20::zeros(),
             f: V20::zeros(),
             jf: M20::zeros(),
+            jac_lu: M20::identity().lu(),
+            jac_level: u32::MAX,
             last_dy: V20::zeros(),
             slices: Vec::new(),
             active_prev: usize::MAX,
@@ -293,10 +312,10 @@ impl CaseRun {
         self.scratch.copy_from(&self.a);
         self.scratch.axpy(a0, &self.x, 1.0);
         self.scratch.axpy(4.0 / dt, &self.v, 1.0);
-        self.rhs.gemv(1.0, &self.sys.mass, &self.scratch, 1.0);
+        gemv_acc(self.rhs.as_mut_slice(), &self.sys.mass, self.scratch.as_slice());
         self.scratch.copy_from(&self.v);
         self.scratch.axpy(a1, &self.x, 1.0);
-        self.rhs.gemv(1.0, &self.sys.damping, &self.scratch, 1.0);
+        gemv_acc(self.rhs.as_mut_slice(), &self.sys.damping, self.scratch.as_slice());
         // Mass unbalance: m e Ω² rotating with each gear body (mesh DOFs 0, 1 and 6, 7 are
         // the first reduced coordinates).
         let op = &self.model.config.operating;
@@ -409,8 +428,15 @@ impl CaseRun {
             }
         }
         let r = self.y - self.y_lin - st.g * f;
-        let jac = M20::identity() - st.g * jf;
-        let dy = match jac.lu().solve(&(-r)) {
+        // J = I − G ∂f/∂y and its LU are reused when ∂f/∂y is bit-equal to the previous
+        // iteration's of this step (same mesh contact set, bearing Jacobians not
+        // refreshed: the usual second iteration), so the step is exactly the same.
+        let reuse = self.iterations > 0 && self.jac_level == level && self.jf == jf;
+        if !reuse {
+            self.jac_lu = (M20::identity() - st.g * jf).lu();
+            self.jac_level = level;
+        }
+        let dy = match self.jac_lu.solve(&(-r)) {
             Some(d) => d,
             None => {
                 self.failed = Some(DynamicsError::Singular);
@@ -451,7 +477,7 @@ impl CaseRun {
         // A = (X₁ − X) a0 − V (4/dt) − A and V = (X₁ − X) a1 − V (no allocation per step).
         let x1 = &mut self.scratch;
         x1.copy_from(&self.rhs);
-        x1.gemv(1.0, &st.phi, &f, 1.0);
+        gemv_acc(x1.as_mut_slice(), &st.phi, f.as_slice());
         let c_v = 4.0 / dt;
         for i in 0..x1.len() {
             let d = x1[i] - self.x[i];
