@@ -96,8 +96,8 @@ fn round_trip_is_the_identity() {
     c.gears.misalignment.inclination_mrad = -0.12;
     c.operating.pinion_unbalance_kg_m = 1e-4;
     c.operating.gear_unbalance_kg_m = 2.5e-4;
-    c.bearings.gear.supply_pressure_bar = 1.7;
-    c.bearings.pinion.groove_width_deg = 25.0;
+    c.bearings.gear.as_mut().unwrap().supply_pressure_bar = 1.7;
+    c.bearings.pinion.as_mut().unwrap().groove_width_deg = 25.0;
     c.lubricant.density_15c_kg_m3 = 873.3;
     c.material.density_kg_m3 = 7850.0;
     c.shafts.elements_per_shaft = Some(5);
@@ -197,7 +197,9 @@ fn reference_to_a_missing_component_is_refused() {
 }
 
 #[test]
-fn stepped_shaft_is_refused_naming_the_section() {
+fn conical_section_is_refused_naming_the_section() {
+    // Stepped shafts are read (issue 18, tests/rexs_thirdparty.rs); a section whose end
+    // diameter differs from its begin (a cone) is not.
     let mut sid = 0;
     let err = edited(|v| {
         sid = id_of(v, "shaft_section", "gear shaft section");
@@ -210,7 +212,7 @@ fn stepped_shaft_is_refused_naming_the_section() {
         err.contains(&format!("component {sid} (shaft_section)")) && err.contains("outer_diameter_end"),
         "{err}"
     );
-    assert!(err.contains("stepped"), "{err}");
+    assert!(err.contains("conical"), "{err}");
 }
 
 #[test]
@@ -264,7 +266,7 @@ fn unsupported_components_are_refused_then_ignored_and_listed() {
         &text,
         &ImportOptions {
             ignore_unsupported: true,
-            load_case: None,
+            ..ImportOptions::default()
         },
     )
     .unwrap();

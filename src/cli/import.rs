@@ -1,4 +1,5 @@
-//! `gearsweep import MODEL.rexsj|MODEL.rexs --out CONFIG.json [--ignore-unsupported] [--load-case ID]`.
+//! `gearsweep import MODEL.rexsj|MODEL.rexs --out CONFIG.json [--ignore-unsupported]
+//! [--load-case ID] [--stage ID] [--rolling-bearing-stiffness-n-per-m K]`.
 
 use anyhow::{Context, Result};
 use gearsweep::interop::rexs::{self, ImportOptions};
@@ -20,6 +21,14 @@ pub struct Args {
     /// Load case of the load spectrum to take the operating point from.
     #[arg(long = "load-case")]
     load_case: Option<i64>,
+    /// Gear stage (component id) to import from a model of several stages; without it
+    /// such a model is refused with the listing of its stages.
+    #[arg(long)]
+    stage: Option<i64>,
+    /// Radial stiffness (N/m) of the rolling and concept bearings whose file gives none
+    /// (each becomes a linear support).
+    #[arg(long = "rolling-bearing-stiffness-n-per-m")]
+    rolling_bearing_stiffness_n_per_m: Option<f64>,
 }
 
 /// Runs `gearsweep import`.
@@ -27,13 +36,23 @@ pub fn run(a: Args) -> Result<ExitCode> {
     let opts = ImportOptions {
         ignore_unsupported: a.ignore_unsupported,
         load_case: a.load_case,
+        stage: a.stage,
+        rolling_bearing_stiffness_n_per_m: a.rolling_bearing_stiffness_n_per_m,
     };
+    if let Some(k) = a.rolling_bearing_stiffness_n_per_m {
+        if !(k.is_finite() && k > 0.0) {
+            anyhow::bail!("--rolling-bearing-stiffness-n-per-m = {k}: must be a finite stiffness > 0 N/m");
+        }
+    }
     let imp = rexs::read_file(&a.model, &opts).with_context(|| format!("cannot import {}", a.model.display()))?;
     for i in &imp.ignored {
         eprintln!("ignored: {i}");
     }
     for n in &imp.notes {
         eprintln!("note: {n}");
+    }
+    for d in &imp.defaulted {
+        eprintln!("warning: defaulted: {d}");
     }
     let text = serde_json::to_string_pretty(&imp.config)? + "\n";
     match &a.out {

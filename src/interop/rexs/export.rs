@@ -2,7 +2,7 @@
 
 use super::import::ModelSettings;
 use super::model::{Attribute, Component, LoadCase, Model, Ref, Relation, Value};
-use crate::config::{ReliefShape, RigConfig};
+use crate::config::{LinearSupport, ReliefShape, RigConfig, Support};
 use crate::gear::GearPairGeometry;
 
 /// REXS version written.
@@ -190,14 +190,14 @@ pub fn write_model(cfg: &RigConfig, results: Option<&ExportResults>) -> Model {
             "pinion",
             &g.pinion,
             &cfg.shafts.pinion,
-            &cfg.bearings.pinion,
+            cfg.bearings.pinion.as_ref(),
             g.helix_angle_deg,
         ),
         (
             "gear",
             &g.gear,
             &cfg.shafts.gear,
-            &cfg.bearings.gear,
+            cfg.bearings.gear.as_ref(),
             -g.helix_angle_deg,
         ),
     ] {
@@ -216,19 +216,28 @@ pub fn write_model(cfg: &RigConfig, results: Option<&ExportResults>) -> Model {
         );
         b.rel("assembly", &[(unit, "assembly"), (shaft, "part")]);
         b.rel("reference", &[(shaft, "origin"), (material, "referenced")]);
-        let section = b.add(
-            "shaft_section",
-            &format!("{side} shaft section"),
-            vec![
-                f("u_coordinate_on_shaft", "mm", 0.0),
-                f("length", "mm", sc.length_mm),
-                f("outer_diameter_begin", "mm", sc.outer_diameter_mm),
-                f("outer_diameter_end", "mm", sc.outer_diameter_mm),
-                f("inner_diameter_begin", "mm", sc.inner_diameter_mm),
-                f("inner_diameter_end", "mm", sc.inner_diameter_mm),
-            ],
-        );
-        b.rel("assembly", &[(shaft, "assembly"), (section, "part")]);
+        // One shaft_section per section (the uniform shaft: one over its length).
+        let sections = sc.resolved_sections();
+        for (j, sec) in sections.iter().enumerate() {
+            let name = if sections.len() == 1 {
+                format!("{side} shaft section")
+            } else {
+                format!("{side} shaft section {}", j + 1)
+            };
+            let section = b.add(
+                "shaft_section",
+                &name,
+                vec![
+                    f("u_coordinate_on_shaft", "mm", sec.from_mm),
+                    f("length", "mm", sec.to_mm - sec.from_mm),
+                    f("outer_diameter_begin", "mm", sec.outer_diameter_mm),
+                    f("outer_diameter_end", "mm", sec.outer_diameter_mm),
+                    f("inner_diameter_begin", "mm", sec.inner_diameter_mm),
+                    f("inner_diameter_end", "mm", sec.inner_diameter_mm),
+                ],
+            );
+            b.rel("assembly", &[(shaft, "assembly"), (section, "part")]);
+        }
         let mut ga = vec![
             Attribute {
                 id: "number_of_teeth".into(),
@@ -343,26 +352,68 @@ pub fn write_model(cfg: &RigConfig, results: Option<&ExportResults>) -> Model {
         );
         b.rel("coupling", &[(coupling, "assembly"), (shaft, "side_1")]);
         let [u1, u2] = sc.bearing_positions(cfg.shafts.bearing_spacing_mm);
-        for (n, u) in [(1, u1), (2, u2)] {
-            let bearing = b.add(
-                "slide_bearing",
-                &format!("{side} journal bearing {n}"),
+        // The two main supports: journal bearings as slide_bearings, linear ones (and
+        // the extra supports) as concept_bearings; lumped masses as additional_masses.
+        for (n, (u, support)) in [(u1, sc.supports[0]), (u2, sc.supports[1])].into_iter().enumerate() {
+            let n = n + 1;
+            match (support, bc) {
+                (Support::Linear(l), _) => {
+                    let id = linear_bearing(&mut b, &format!("{side} linear bearing {n}"), u, &l, false);
+                    b.rel("side", &[(id, "assembly"), (shaft, "inner_part"), (casing, "outer_part")]);
+                }
+                (Support::Journal, Some(bc)) => {
+                    let bearing = b.add(
+                        "slide_bearing",
+                        &format!("{side} journal bearing {n}"),
+                        vec![
+                            f("inner_diameter", "mm", bc.diameter_mm),
+                            f("width", "mm", bc.length_mm),
+                            f("u_coordinate_on_shaft_inner_side", "mm", u),
+                            f("u_coordinate_on_shaft_outer_side", "mm", u),
+                            f("custom_gearsweep_radial_clearance", "mum", bc.radial_clearance_um),
+                            f("custom_gearsweep_groove_width", "deg", bc.groove_width_deg),
+                            f("custom_gearsweep_supply_pressure", "Pa", bc.supply_pressure_bar * 1e5),
+                            f("custom_gearsweep_heat_to_oil_fraction", "none", bc.heat_to_oil_fraction),
+                        ],
+                    );
+                    b.rel(
+                        "side",
+                        &[(bearing, "assembly"), (shaft, "inner_part"), (casing, "outer_part")],
+                    );
+                    bearing_ids.push(bearing);
+                }
+                // A journal support without journal data: an invalid config, not written.
+                (Support::Journal, None) => {}
+            }
+        }
+        for (n, e) in sc.extra_supports.iter().enumerate() {
+            let id = linear_bearing(
+                &mut b,
+                &format!("{side} extra support {}", n + 1),
+                e.position_mm,
+                &e.linear(),
+                true,
+            );
+            b.rel("side", &[(id, "assembly"), (shaft, "inner_part"), (casing, "outer_part")]);
+        }
+        for lm in &sc.lumped_masses {
+            let name = if lm.name.is_empty() {
+                format!("{side} lumped mass")
+            } else {
+                lm.name.clone()
+            };
+            let id = b.add(
+                "additional_mass",
+                &name,
                 vec![
-                    f("inner_diameter", "mm", bc.diameter_mm),
-                    f("width", "mm", bc.length_mm),
-                    f("u_coordinate_on_shaft_inner_side", "mm", u),
-                    f("u_coordinate_on_shaft_outer_side", "mm", u),
-                    f("custom_gearsweep_radial_clearance", "mum", bc.radial_clearance_um),
-                    f("custom_gearsweep_groove_width", "deg", bc.groove_width_deg),
-                    f("custom_gearsweep_supply_pressure", "Pa", bc.supply_pressure_bar * 1e5),
-                    f("custom_gearsweep_heat_to_oil_fraction", "none", bc.heat_to_oil_fraction),
+                    f("u_coordinate_on_shaft", "mm", lm.position_mm),
+                    f("mass_of_component", "kg", lm.mass_kg),
+                    f("moment_of_inertia_u_axis", "kg m^2", lm.polar_inertia_kg_m2),
+                    f("moment_of_inertia_v_axis", "kg m^2", lm.diametral_inertia_kg_m2),
+                    f("moment_of_inertia_w_axis", "kg m^2", lm.diametral_inertia_kg_m2),
                 ],
             );
-            b.rel(
-                "side",
-                &[(bearing, "assembly"), (shaft, "inner_part"), (casing, "outer_part")],
-            );
-            bearing_ids.push(bearing);
+            b.rel("assembly", &[(shaft, "assembly"), (id, "part")]);
         }
         let mut lc_attrs = Vec::new();
         if side == "pinion" {
@@ -410,4 +461,43 @@ pub fn write_model(cfg: &RigConfig, results: Option<&ExportResults>) -> Model {
         components: load,
     });
     b.m
+}
+
+/// A linear support as a REXS `concept_bearing`: the standard `radial_stiffness`
+/// (N/m, the mean of k_xx and k_yy), `axial_stiffness` (N/m) and `bending_stiffness`
+/// (N mm/rad), and the exact matrices as `custom_gearsweep_stiffness_matrix` /
+/// `custom_gearsweep_damping_matrix` ([xx, xy, yx, yy]). `extra` marks an extra support.
+fn linear_bearing(b: &mut B, name: &str, u: f64, l: &LinearSupport, extra: bool) -> i64 {
+    let k = l.stiffness_n_per_m;
+    let c = l.damping_n_s_per_m;
+    let mut attrs = vec![
+        f("u_coordinate_on_shaft_inner_side", "mm", u),
+        f("u_coordinate_on_shaft_outer_side", "mm", u),
+        Attribute {
+            id: "radial_force_absorption".into(),
+            unit: "none".into(),
+            value: Value::Bool(true),
+        },
+        s(
+            "axial_force_absorption",
+            if l.axial_stiffness_n_per_m > 0.0 {
+                "both_directions"
+            } else {
+                "no_direction"
+            },
+        ),
+        f("radial_stiffness", "N / m", 0.5 * (k[0][0] + k[1][1])),
+        f("axial_stiffness", "N / m", l.axial_stiffness_n_per_m),
+        f("bending_stiffness", "N mm / rad", l.tilting_stiffness_n_m_per_rad * 1000.0),
+        arr("custom_gearsweep_stiffness_matrix", "N / m", &[k[0][0], k[0][1], k[1][0], k[1][1]]),
+        arr("custom_gearsweep_damping_matrix", "N s / m", &[c[0][0], c[0][1], c[1][0], c[1][1]]),
+    ];
+    if extra {
+        attrs.push(Attribute {
+            id: "custom_gearsweep_extra_support".into(),
+            unit: "none".into(),
+            value: Value::Bool(true),
+        });
+    }
+    b.add("concept_bearing", name, attrs)
 }

@@ -1,6 +1,7 @@
 //! REXS model → [`RigConfig`]. The mapping table is `docs/rexs.md`.
 
 use super::model::{Component, Model, Value};
+use super::supports::{Bearing, BearingModel};
 use super::RexsError;
 use crate::config::*;
 use crate::gear::GearPairGeometry;
@@ -14,6 +15,10 @@ pub struct ImportOptions {
     pub ignore_unsupported: bool,
     /// Load case to read the operating point from, when the load spectrum has several.
     pub load_case: Option<i64>,
+    /// Gear stage to import (component id), when the model has several.
+    pub stage: Option<i64>,
+    /// Radial stiffness (N/m) of the rolling and concept bearings the file gives none for.
+    pub rolling_bearing_stiffness_n_per_m: Option<f64>,
 }
 
 /// An imported config and what the import left out or assumed.
@@ -25,6 +30,9 @@ pub struct Import {
     pub ignored: Vec<String>,
     /// Defaults taken and attributes seen but not used, one line each.
     pub notes: Vec<String>,
+    /// Values the file omits, supplied from a standard's default or a stated choice
+    /// (as `provenance.defaulted`): "component N (type): attribute = value (source)".
+    pub defaulted: Vec<String>,
 }
 
 /// gearsweep settings REXS has no place for, carried in the custom string attribute
@@ -47,31 +55,32 @@ pub(super) struct ModelSettings {
 }
 
 /// Accepted units of one quantity: (REXS unit, factor to our unit).
-type Units = &'static [(&'static str, f64)];
-const MM: Units = &[("mm", 1.0)];
-const DEG: Units = &[("deg", 1.0), ("\u{b0}", 1.0)];
-const NONE: Units = &[("none", 1.0), ("", 1.0)];
-const MM_TO_UM: Units = &[("mm", 1000.0), ("mum", 1.0)];
-const UM: Units = &[("mum", 1.0), ("mm", 1000.0)];
-const KG_DM3: Units = &[("kg / dm^3", 1000.0)];
-const N_MM2: Units = &[("N / mm^2", 1.0), ("MPa", 1.0)];
-const MM2_S: Units = &[("mm^2 / s", 1.0)];
-const N_M_STIFF: Units = &[("N / m", 1.0)];
-const NMM_RAD: Units = &[("N mm / rad", 1e-3)];
-const KG_M2: Units = &[("kg m^2", 1.0)];
-const KG_M: Units = &[("kg m", 1.0)];
-const CELSIUS: Units = &[("C", 1.0)];
-const RAD_S: Units = &[("rad / s", 1.0)];
-const RPM: Units = &[("1 / min", std::f64::consts::PI / 30.0)];
-const N_M: Units = &[("N m", 1.0)];
-const PA_TO_BAR: Units = &[("Pa", 1e-5), ("MPa", 10.0)];
-const RAD_TO_MRAD: Units = &[("rad", 1000.0)];
-const J_KGK: Units = &[("J / (kg K)", 1.0)];
-const W_MK: Units = &[("W / (m K)", 1.0)];
+pub(super) type Units = &'static [(&'static str, f64)];
+pub(super) const MM: Units = &[("mm", 1.0)];
+pub(super) const DEG: Units = &[("deg", 1.0), ("\u{b0}", 1.0)];
+pub(super) const NONE: Units = &[("none", 1.0), ("", 1.0)];
+pub(super) const MM_TO_UM: Units = &[("mm", 1000.0), ("mum", 1.0)];
+pub(super) const UM: Units = &[("mum", 1.0), ("mm", 1000.0)];
+pub(super) const KG_DM3: Units = &[("kg / dm^3", 1000.0)];
+pub(super) const N_MM2: Units = &[("N / mm^2", 1.0), ("MPa", 1.0)];
+pub(super) const MM2_S: Units = &[("mm^2 / s", 1.0)];
+pub(super) const N_M_STIFF: Units = &[("N / m", 1.0)];
+pub(super) const NMM_RAD: Units = &[("N mm / rad", 1e-3)];
+pub(super) const KG: Units = &[("kg", 1.0)];
+pub(super) const KG_M2: Units = &[("kg m^2", 1.0)];
+pub(super) const KG_M: Units = &[("kg m", 1.0)];
+pub(super) const CELSIUS: Units = &[("C", 1.0)];
+pub(super) const RAD_S: Units = &[("rad / s", 1.0)];
+pub(super) const RPM: Units = &[("1 / min", std::f64::consts::PI / 30.0)];
+pub(super) const N_M: Units = &[("N m", 1.0)];
+pub(super) const PA_TO_BAR: Units = &[("Pa", 1e-5), ("MPa", 10.0)];
+pub(super) const RAD_TO_MRAD: Units = &[("rad", 1000.0)];
+pub(super) const J_KGK: Units = &[("J / (kg K)", 1.0)];
+pub(super) const W_MK: Units = &[("W / (m K)", 1.0)];
 
 /// Rounds a converted value to 15 significant digits, so that decimal values survive
 /// a unit conversion and its inverse (7.8 kg/dm³ → 7800 kg/m³, not 7800.000000000001).
-fn tidy(x: f64) -> f64 {
+pub(super) fn tidy(x: f64) -> f64 {
     format!("{x:.14e}").parse().unwrap_or(x)
 }
 
@@ -99,7 +108,7 @@ fn unit_factor(c: &Component, a: &super::model::Attribute, units: Units) -> Resu
         })
 }
 
-fn wrong_value(c: &Component, id: &str, message: String) -> RexsError {
+pub(super) fn wrong_value(c: &Component, id: &str, message: String) -> RexsError {
     RexsError::WrongValue {
         id: c.id,
         kind: c.kind.clone(),
@@ -109,7 +118,7 @@ fn wrong_value(c: &Component, id: &str, message: String) -> RexsError {
 }
 
 /// Reads attribute `id` of `c` as a number in our unit; `None` when absent.
-fn num(c: &Component, id: &str, units: Units) -> Result<Option<f64>, RexsError> {
+pub(super) fn num(c: &Component, id: &str, units: Units) -> Result<Option<f64>, RexsError> {
     let Some(a) = c.attribute(id) else {
         return Ok(None);
     };
@@ -130,7 +139,7 @@ fn num(c: &Component, id: &str, units: Units) -> Result<Option<f64>, RexsError> 
     Ok(Some(if factor == 1.0 { v } else { tidy(v * factor) }))
 }
 
-fn req(c: &Component, id: &str, units: Units, key: &str) -> Result<f64, RexsError> {
+pub(super) fn req(c: &Component, id: &str, units: Units, key: &str) -> Result<f64, RexsError> {
     num(c, id, units)?.ok_or_else(|| RexsError::MissingAttribute {
         id: c.id,
         kind: c.kind.clone(),
@@ -139,14 +148,14 @@ fn req(c: &Component, id: &str, units: Units, key: &str) -> Result<f64, RexsErro
     })
 }
 
-fn text(c: &Component, id: &str) -> Option<String> {
+pub(super) fn text(c: &Component, id: &str) -> Option<String> {
     c.attribute(id).and_then(|a| match &a.value {
         Value::Text(s) => Some(s.clone()),
         _ => None,
     })
 }
 
-fn num_array(c: &Component, id: &str, units: Units) -> Result<Option<Vec<f64>>, RexsError> {
+pub(super) fn num_array(c: &Component, id: &str, units: Units) -> Result<Option<Vec<f64>>, RexsError> {
     let Some(a) = c.attribute(id) else {
         return Ok(None);
     };
@@ -190,12 +199,19 @@ const SUPPORTED: &[&str] = &[
     "lubricant",
     "coupling",
     "slide_bearing",
+    "rolling_bearing_with_catalog_geometry",
+    "rolling_bearing_with_detailed_geometry",
+    "concept_bearing",
+    "external_load",
+    "additional_mass",
 ];
 
 struct Ctx<'a> {
     m: &'a Model,
     load_case: Option<&'a super::model::LoadCase>,
     notes: Vec<String>,
+    /// Values the file omits, supplied from a standard's default (or a stated choice).
+    defaulted: Vec<String>,
     prov: BTreeMap<String, i64>,
 }
 
@@ -268,6 +284,37 @@ fn agree_req(ctx: &Ctx, ids: &[i64], attr: &str, units: Units, key: &str) -> Res
     })
 }
 
+/// A basic-rack coefficient from the first of `attrs` the gear, its flanks or its tool
+/// give: [coefficient, length in mm (÷ m_n), coefficient on the gear's flanks ("" for
+/// none)], else `default` (value, source), recorded in `defaulted`.
+fn rack_coefficient(
+    ctx: &mut Ctx,
+    rack: &[i64],
+    gear: i64,
+    mn: f64,
+    attrs: [&str; 3],
+    default: (f64, &str),
+    key: &str,
+) -> Result<f64, RexsError> {
+    if let Some((v, _)) = agree(ctx, rack, attrs[0], NONE)? {
+        return Ok(v);
+    }
+    if let Some((v, id)) = agree(ctx, rack, attrs[1], MM)? {
+        ctx.notes.push(format!("{key}: `{}` of component {id} over m_n", attrs[1]));
+        return Ok(tidy(v / mn));
+    }
+    if !attrs[2].is_empty() {
+        if let Some((v, _)) = agree(ctx, rack, attrs[2], NONE)? {
+            return Ok(v);
+        }
+    }
+    let (v, source) = default;
+    let line = format!("component {gear} (cylindrical_gear): {} = {v} ({source})", attrs[0]);
+    ctx.notes.push(format!("{key} = {v}: the file gives no reference profile; {source}"));
+    ctx.defaulted.push(line);
+    Ok(v)
+}
+
 struct GearParts {
     gear: i64,
     flanks: Vec<i64>,
@@ -328,6 +375,12 @@ fn gear_parts(ctx: &Ctx, gear: i64, side: &str) -> Result<GearParts, RexsError> 
 
 struct ShaftParts {
     sections: Vec<i64>,
+    /// External loads on the shaft (`assembly` parts): where torque enters or leaves.
+    loads: Vec<i64>,
+    /// Cylindrical gears on the shaft (the stage's and other stages').
+    gears: Vec<i64>,
+    /// `additional_mass` parts: lumped masses.
+    masses: Vec<i64>,
     bearings: Vec<i64>,
     couplings: Vec<i64>,
     casings: Vec<i64>,
@@ -335,7 +388,11 @@ struct ShaftParts {
 }
 
 fn shaft_parts(ctx: &Ctx, shaft: i64) -> ShaftParts {
-    let sections = ctx.of_type(ctx.related(shaft, &["assembly"], "assembly", "part"), "shaft_section");
+    let parts = ctx.related(shaft, &["assembly"], "assembly", "part");
+    let sections = ctx.of_type(parts.clone(), "shaft_section");
+    let loads = ctx.of_type(parts.clone(), "external_load");
+    let gears = ctx.of_type(parts.clone(), "cylindrical_gear");
+    let masses = ctx.of_type(parts, "additional_mass");
     let mut bearings = Vec::new();
     let mut casings = Vec::new();
     for r in ctx
@@ -360,6 +417,9 @@ fn shaft_parts(ctx: &Ctx, shaft: i64) -> ShaftParts {
     let materials = ctx.related(shaft, &["reference", "material"], "origin", "referenced");
     ShaftParts {
         sections,
+        loads,
+        gears,
+        masses,
         bearings,
         couplings,
         casings,
@@ -405,6 +465,8 @@ pub fn import_model(m: &Model, file_name: &str, format: &str, opts: &ImportOptio
             }
         }
     }
+    // The stage first (its listing names the stages), then the load case.
+    let chosen = super::stages::choose_stage(m, opts.stage)?;
     let load_case = match (opts.load_case, m.load_cases.as_slice()) {
         (None, []) => None,
         (None, [lc]) => Some(lc),
@@ -425,14 +487,17 @@ pub fn import_model(m: &Model, file_name: &str, format: &str, opts: &ImportOptio
         m,
         load_case,
         notes: Vec::new(),
+        defaulted: Vec::new(),
         prov: BTreeMap::new(),
     };
 
-    // The stage and its gears.
-    let stages: Vec<&Component> = m.components.iter().filter(|c| c.kind == "cylindrical_stage").collect();
-    let stage = *stages
-        .first()
-        .ok_or_else(|| RexsError::MissingComponent("no cylindrical_stage in the model".into()))?;
+    // The stage and its gears: the one chosen with --stage, or the only one.
+    let several = super::stages::list_stages(m)
+        .iter()
+        .filter(|s| super::stages::is_complete(s))
+        .count()
+        > 1;
+    let stage = ctx.comp(chosen.id);
     let rel = m
         .relations
         .iter()
@@ -472,7 +537,9 @@ pub fn import_model(m: &Model, file_name: &str, format: &str, opts: &ImportOptio
     let ps = shaft_parts(&ctx, pp.shaft);
     let gs = shaft_parts(&ctx, gp.shaft);
 
-    // Which components are used; everything else is unsupported.
+    // Which components are used; everything else is unsupported (or, in a model of
+    // several stages, outside the chosen stage).
+    let stage_shafts = [pp.shaft, gp.shaft];
     let mut kept: BTreeSet<i64> = BTreeSet::new();
     kept.insert(stage.id);
     kept.extend(ctx.related(stage.id, &["stage_gear_data"], "stage", "stage_gear_data"));
@@ -485,33 +552,51 @@ pub fn import_model(m: &Model, file_name: &str, format: &str, opts: &ImportOptio
         kept.insert(p.shaft);
         kept.extend(ctx.related(p.gear, &["reference", "material"], "origin", "referenced"));
     }
-    for s in [&ps, &gs] {
+    for (s, own) in [(&ps, pp.gear), (&gs, gp.gear)] {
         kept.extend(&s.sections);
         kept.extend(&s.bearings);
         kept.extend(&s.couplings);
         kept.extend(&s.casings);
         kept.extend(&s.materials);
+        kept.extend(&s.loads);
+        kept.extend(&s.masses);
+        // Other stages' gears on this shaft become lumped masses.
+        kept.extend(s.gears.iter().filter(|&&g| g != own));
     }
     for c in &m.components {
         if matches!(c.kind.as_str(), "gear_unit" | "gear_casing" | "lubricant") {
             kept.insert(c.id);
         }
     }
+    let label = |c: &Component| {
+        if c.name.is_empty() {
+            format!("{} ({})", c.id, c.kind)
+        } else {
+            format!("{} ({}, \"{}\")", c.id, c.kind, c.name)
+        }
+    };
+    let outside: Vec<String> = if several {
+        m.components.iter().filter(|c| !kept.contains(&c.id)).map(label).collect()
+    } else {
+        Vec::new()
+    };
+    if !outside.is_empty() {
+        ctx.notes.push(format!(
+            "{} components outside cylindrical_stage {} left out (listed in provenance.ignored)",
+            outside.len(),
+            stage.id
+        ));
+    }
     let unsupported: Vec<String> = m
         .components
         .iter()
-        .filter(|c| !kept.contains(&c.id) || !SUPPORTED.contains(&c.kind.as_str()))
-        .map(|c| {
-            if c.name.is_empty() {
-                format!("{} ({})", c.id, c.kind)
-            } else {
-                format!("{} ({}, \"{}\")", c.id, c.kind, c.name)
-            }
-        })
+        .filter(|c| (!several && !kept.contains(&c.id)) || (kept.contains(&c.id) && !SUPPORTED.contains(&c.kind.as_str())))
+        .map(label)
         .collect();
     if !unsupported.is_empty() && !opts.ignore_unsupported {
         return Err(RexsError::Unsupported(unsupported));
     }
+    let unsupported: Vec<String> = unsupported.into_iter().chain(outside).collect();
     let is_kept =
         |id: &i64| kept.contains(id) && SUPPORTED.contains(&m.component(*id).map(|c| c.kind.as_str()).unwrap_or(""));
 
@@ -524,7 +609,6 @@ pub fn import_model(m: &Model, file_name: &str, format: &str, opts: &ImportOptio
     let mut wheel_ids = vec![gp.gear];
     wheel_ids.extend(&gp.flanks);
     let both: Vec<i64> = gear_ids.iter().chain(&wheel_ids).copied().collect();
-    let normal_module_mm = agree_req(&ctx, &both, "normal_module", MM, "gears.normal_module_mm")?;
     let normal_pressure_angle_deg = agree_req(
         &ctx,
         &[gear_ids.clone(), wheel_ids.clone(), vec![st.id]].concat(),
@@ -544,6 +628,19 @@ pub fn import_model(m: &Model, file_name: &str, format: &str, opts: &ImportOptio
         DEG,
         "gears.helix_angle_deg",
     )?;
+    // REXS 1.2+ may give the transverse module instead: m_n = m_t·cos β.
+    let normal_module_mm = match agree(&ctx, &both, "normal_module", MM)? {
+        Some((v, _)) => v,
+        None => match agree(&ctx, &both, "transverse_module", MM)? {
+            Some((mt, id)) => {
+                ctx.notes.push(format!(
+                    "gears.normal_module_mm: from `transverse_module` of component {id} (m_n = m_t·cos β)"
+                ));
+                tidy(mt * beta1.to_radians().cos())
+            }
+            None => agree_req(&ctx, &both, "normal_module", MM, "gears.normal_module_mm")?,
+        },
+    };
     if beta1.abs() != beta2.abs() {
         return Err(RexsError::NotRepresentable {
             id: gp.gear,
@@ -583,8 +680,47 @@ pub fn import_model(m: &Model, file_name: &str, format: &str, opts: &ImportOptio
                     "{key}.rack_tip_radius_coefficient: no `tip_radius_factor` on cylindrical_gear {} or its tool; default 0.38",
                     p.gear
                 ));
+                ctx.defaulted.push(format!(
+                    "component {} (cylindrical_gear): tip_radius_factor = 0.38 (ISO 53 profile A: ρ_fP* = 0.38)",
+                    p.gear
+                ));
                 0.38
             }
+        };
+        // Basic rack: the tool's dedendum is the gear's addendum and vice versa; the
+        // coefficient, else the length over m_n, else (addendum only) the flank's
+        // basic-profile coefficient, else ISO 53 profile A (h_aP* = 1, h_fP* = 1.25).
+        let addendum_coefficient = rack_coefficient(
+            &mut ctx,
+            &rack,
+            p.gear,
+            normal_module_mm,
+            ["dedendum_coefficient_reference_profile", "dedendum_reference_profile", "addendum_coefficient_basic_profile"],
+            (1.0, "ISO 53 profile A: basic-rack addendum h_aP* = 1"),
+            &format!("{key}.addendum_coefficient"),
+        )?;
+        let dedendum_coefficient = rack_coefficient(
+            &mut ctx,
+            &rack,
+            p.gear,
+            normal_module_mm,
+            ["addendum_coefficient_reference_profile", "addendum_reference_profile", ""],
+            (1.25, "ISO 53 profile A: basic-rack dedendum h_fP* = 1.25"),
+            &format!("{key}.dedendum_coefficient"),
+        )?;
+        // Profile shift: the coefficient, else the shift x·m_n over m_n.
+        let profile_shift = match agree(&ctx, &on_gear, "addendum_modification_coefficient", NONE)? {
+            Some((x, _)) => x,
+            None => match agree(&ctx, &on_gear, "addendum_modification", MM)? {
+                Some((xm, _)) => tidy(xm / normal_module_mm),
+                None => agree_req(
+                    &ctx,
+                    &on_gear,
+                    "addendum_modification_coefficient",
+                    NONE,
+                    &format!("{key}.profile_shift"),
+                )?,
+            },
         };
         let mut tip_relief = TipReliefConfig::default();
         let mut extent_len_mm = None;
@@ -673,34 +809,12 @@ pub fn import_model(m: &Model, file_name: &str, format: &str, opts: &ImportOptio
             GearConfig {
                 teeth: teeth as u32,
                 face_width_mm: req(gc, "face_width", MM, &format!("{key}.face_width_mm"))?,
-                profile_shift: agree_req(
-                    &ctx,
-                    &on_gear,
-                    "addendum_modification_coefficient",
-                    NONE,
-                    &format!("{key}.profile_shift"),
-                )?,
-                addendum_coefficient: agree_req(
-                    &ctx,
-                    &rack,
-                    "dedendum_coefficient_reference_profile",
-                    NONE,
-                    &format!("{key}.addendum_coefficient"),
-                )?,
-                dedendum_coefficient: agree_req(
-                    &ctx,
-                    &rack,
-                    "addendum_coefficient_reference_profile",
-                    NONE,
-                    &format!("{key}.dedendum_coefficient"),
-                )?,
+                profile_shift,
+                addendum_coefficient,
+                dedendum_coefficient,
                 rack_tip_radius_coefficient: rack_tip,
-                bore_diameter_mm: req(
-                    gc,
-                    "custom_gearsweep_body_bore_diameter",
-                    MM,
-                    &format!("{key}.bore_diameter_mm"),
-                )?,
+                // Filled from the shaft section at the gear when the file has none.
+                bore_diameter_mm: num(gc, "custom_gearsweep_body_bore_diameter", MM)?.unwrap_or(f64::NAN),
                 tip_relief,
                 lead_crowning_um,
                 pitch_errors,
@@ -757,9 +871,11 @@ pub fn import_model(m: &Model, file_name: &str, format: &str, opts: &ImportOptio
 
     // Shafts, couplings, bearings.
     let mut shafts = Vec::new();
-    let mut bearings = Vec::new();
+    let mut journals: Vec<Option<JournalBearingConfig>> = Vec::new();
     let mut spacings = Vec::new();
     let mut material_ids: Vec<i64> = Vec::new();
+    // (shaft index, shaft id, the stage's gear on it, u of its start) for the lumped masses.
+    let mut lumped_todo = Vec::new();
     for (gpart, spart, key) in [(&pp, &ps, "pinion"), (&gp, &gs, "gear")] {
         let sc = ctx.comp(gpart.shaft);
         ctx.prov.insert(format!("shafts.{key}"), sc.id);
@@ -781,38 +897,25 @@ pub fn import_model(m: &Model, file_name: &str, format: &str, opts: &ImportOptio
                 sc.id
             )));
         };
-        let f = ctx.comp(first);
-        let outer = req(
-            f,
-            "outer_diameter_begin",
-            MM,
-            &format!("shafts.{key}.outer_diameter_mm"),
-        )?;
-        let inner = req(
-            f,
-            "inner_diameter_begin",
-            MM,
-            &format!("shafts.{key}.inner_diameter_mm"),
-        )?;
-        let u0 = num(f, "u_coordinate_on_shaft", MM)?.unwrap_or(0.0);
+        let u0 = num(ctx.comp(first), "u_coordinate_on_shaft", MM)?.unwrap_or(0.0);
+        // Sections from the coupling end; neighbours of equal diameters are merged, so a
+        // uniform shaft keeps the uniform form.
+        let mut sections: Vec<ShaftSection> = Vec::new();
         let mut length = 0.0;
         for &(_, s) in &secs {
             let c = ctx.comp(s);
-            for (attr, want) in [
-                ("outer_diameter_begin", outer),
-                ("outer_diameter_end", outer),
-                ("inner_diameter_begin", inner),
-                ("inner_diameter_end", inner),
-            ] {
-                let v = req(c, attr, MM, &format!("shafts.{key}"))?;
+            let sk = format!("shafts.{key}.sections");
+            let outer = req(c, "outer_diameter_begin", MM, &sk)?;
+            let inner = req(c, "inner_diameter_begin", MM, &sk)?;
+            for (attr, want) in [("outer_diameter_end", outer), ("inner_diameter_end", inner)] {
+                let v = req(c, attr, MM, &sk)?;
                 if v != want {
                     return Err(RexsError::NotRepresentable {
                         id: c.id,
                         kind: c.kind.clone(),
                         attribute: attr.into(),
                         message: format!(
-                            "{v} mm differs from {want} mm of section {first}: shaft {} is stepped or conical, and gearsweep models a uniform hollow shaft",
-                            sc.id
+                            "{v} mm differs from the section's begin {want} mm: a conical section; gearsweep's shaft sections are cylinders"
                         ),
                     });
                 }
@@ -830,7 +933,22 @@ pub fn import_model(m: &Model, file_name: &str, format: &str, opts: &ImportOptio
                     });
                 }
             }
+            let from = length;
             length += req(c, "length", MM, &format!("shafts.{key}.length_mm"))?;
+            match sections.last_mut() {
+                Some(last) if last.outer_diameter_mm == outer && last.inner_diameter_mm == inner => {
+                    last.to_mm = tidy(length)
+                }
+                _ => sections.push(ShaftSection {
+                    from_mm: tidy(from),
+                    to_mm: tidy(length),
+                    outer_diameter_mm: outer,
+                    inner_diameter_mm: inner,
+                }),
+            }
+        }
+        if let Some(last) = sections.last_mut() {
+            last.to_mm = length;
         }
         let gear_u = req(
             ctx.comp(gpart.gear),
@@ -839,14 +957,52 @@ pub fn import_model(m: &Model, file_name: &str, format: &str, opts: &ImportOptio
             &format!("shafts.{key}.gear_position_mm"),
         )?;
         let gear_position_mm = gear_u - u0;
+        let ck = format!("shafts.{key}.coupling");
         let couplings: Vec<i64> = spart.couplings.iter().copied().filter(|i| is_kept(i)).collect();
-        let coupling = match couplings.as_slice() {
-            [c] => ctx.comp(*c),
+        let coupling_cfg = match couplings.as_slice() {
+            [c] => {
+                let coupling = ctx.comp(*c);
+                ctx.prov.insert(ck.clone(), coupling.id);
+                CouplingConfig {
+                    lateral_stiffness_n_per_m: req(
+                        coupling,
+                        "radial_stiffness",
+                        N_M_STIFF,
+                        &format!("{ck}.lateral_stiffness_n_per_m"),
+                    )?,
+                    torsional_stiffness_n_m_per_rad: req(
+                        coupling,
+                        "rotational_stiffness",
+                        NMM_RAD,
+                        &format!("{ck}.torsional_stiffness_n_m_per_rad"),
+                    )?,
+                    machine_inertia_kg_m2: req(
+                        coupling,
+                        "custom_gearsweep_machine_inertia",
+                        KG_M2,
+                        &format!("{ck}.machine_inertia_kg_m2"),
+                    )?,
+                }
+            }
             [] => {
-                return Err(RexsError::MissingComponent(format!(
-                    "no coupling on shaft {} (the drive/brake coupling at its start)",
+                // No coupling in the file: the shaft's start is laterally free; torsion
+                // gets the paper rig's coupling and machine (docs/rexs.md).
+                let c = default_coupling(key);
+                for (attr, v) in [
+                    ("lateral_stiffness_n_per_m", c.lateral_stiffness_n_per_m),
+                    ("torsional_stiffness_n_m_per_rad", c.torsional_stiffness_n_m_per_rad),
+                    ("machine_inertia_kg_m2", c.machine_inertia_kg_m2),
+                ] {
+                    ctx.defaulted.push(format!(
+                        "component {} (shaft): coupling.{attr} = {v} (no coupling in the file; gearsweep's choice, docs/rexs.md)",
+                        sc.id
+                    ));
+                }
+                ctx.notes.push(format!(
+                    "{ck}: no coupling on shaft {}; a laterally free end with the paper rig's torsional coupling and machine",
                     sc.id
-                )))
+                ));
+                c
             }
             many => {
                 return Err(RexsError::NotRepresentable {
@@ -857,66 +1013,123 @@ pub fn import_model(m: &Model, file_name: &str, format: &str, opts: &ImportOptio
                 })
             }
         };
-        ctx.prov.insert(format!("shafts.{key}.coupling"), coupling.id);
-        let ck = format!("shafts.{key}.coupling");
-        let coupling_cfg = CouplingConfig {
-            lateral_stiffness_n_per_m: req(
-                coupling,
-                "radial_stiffness",
-                N_M_STIFF,
-                &format!("{ck}.lateral_stiffness_n_per_m"),
-            )?,
-            torsional_stiffness_n_m_per_rad: req(
-                coupling,
-                "rotational_stiffness",
-                NMM_RAD,
-                &format!("{ck}.torsional_stiffness_n_m_per_rad"),
-            )?,
-            machine_inertia_kg_m2: req(
-                coupling,
-                "custom_gearsweep_machine_inertia",
-                KG_M2,
-                &format!("{ck}.machine_inertia_kg_m2"),
-            )?,
-        };
-        shafts.push(ShaftConfig {
-            outer_diameter_mm: outer,
-            inner_diameter_mm: inner,
-            length_mm: length,
-            gear_position_mm,
-            thrust_bearing_stiffness_n_per_m: req(
-                sc,
-                "custom_gearsweep_thrust_bearing_axial_stiffness",
-                N_M_STIFF,
-                &format!("shafts.{key}.thrust_bearing_stiffness_n_per_m"),
-            )?,
-            coupling: coupling_cfg,
-            bearing_positions_mm: None,
-        });
 
-        let slide: Vec<i64> = spart
-            .bearings
+        // Bearings: the first and last radial ones along the shaft are the two main
+        // supports, any between them extra linear supports.
+        let bearings = super::supports::shaft_bearings(
+            m,
+            sc.id,
+            stage_shafts,
+            u0,
+            opts.rolling_bearing_stiffness_n_per_m,
+            &mut ctx.notes,
+            &mut ctx.defaulted,
+        )?;
+        for b in super::supports::carried_bearings(m, sc.id, stage_shafts) {
+            ctx.notes.push(format!(
+                "component {b} ({}) carries a shaft outside the stage on shaft {}: left out",
+                ctx.comp(b).kind,
+                sc.id
+            ));
+        }
+        let radial: Vec<&Bearing> = bearings
             .iter()
-            .copied()
-            .filter(|i| is_kept(i) && ctx.comp(*i).kind == "slide_bearing")
+            .filter(|b| !matches!(b.model, BearingModel::AxialOnly) && !b.extra)
             .collect();
-        if slide.len() != 2 {
+        if radial.len() < 2 {
             return Err(RexsError::MissingComponent(format!(
-                "shaft {} has {} slide_bearing(s) {:?}: gearsweep needs two journal bearings per shaft (a `side` relation with the bearing as `assembly` and the shaft as `inner_part`)",
+                "shaft {} has {} radial bearing(s) {:?}: gearsweep needs two supports per shaft (a `side` relation with the bearing as `assembly` and the shaft as `inner_part`)",
                 sc.id,
-                slide.len(),
-                slide
+                radial.len(),
+                radial.iter().map(|b| b.id).collect::<Vec<_>>()
             )));
         }
+        let main = [radial[0], radial[radial.len() - 1]];
+        let marked: Vec<&Bearing> = bearings.iter().filter(|b| b.extra).collect();
+        let mut extra_supports = Vec::new();
+        for b in radial[1..radial.len() - 1].iter().chain(&marked) {
+            match &b.model {
+                BearingModel::Linear(l) => extra_supports.push(ExtraSupport {
+                    position_mm: b.position_mm,
+                    stiffness_n_per_m: l.stiffness_n_per_m,
+                    damping_n_s_per_m: l.damping_n_s_per_m,
+                    axial_stiffness_n_per_m: l.axial_stiffness_n_per_m,
+                    tilting_stiffness_n_m_per_rad: l.tilting_stiffness_n_m_per_rad,
+                }),
+                _ => {
+                    return Err(RexsError::NotRepresentable {
+                        id: b.id,
+                        kind: "slide_bearing".into(),
+                        attribute: "u_coordinate_on_shaft_inner_side".into(),
+                        message: format!(
+                            "a third journal bearing on shaft {}: gearsweep's journal bearings are a shaft's two main supports",
+                            sc.id
+                        ),
+                    })
+                }
+            }
+        }
+        let own_thrust = num(sc, "custom_gearsweep_thrust_bearing_axial_stiffness", N_M_STIFF)?;
+        // With gearsweep's own thrust stiffness the bearings' axial stiffnesses are their
+        // own (in addition to it); otherwise they make up the thrust stiffness.
+        let with_axial = |b: &Bearing, mut l: LinearSupport| {
+            l.axial_stiffness_n_per_m = if own_thrust.is_some() { b.axial_given.unwrap_or(0.0) } else { 0.0 };
+            l
+        };
+        for (e, b) in extra_supports
+            .iter_mut()
+            .zip(radial[1..radial.len() - 1].iter().chain(&marked))
+        {
+            e.axial_stiffness_n_per_m = with_axial(b, e.linear()).axial_stiffness_n_per_m;
+        }
+        let supports = main.map(|b| match &b.model {
+            BearingModel::Linear(l) => Support::Linear(with_axial(b, *l)),
+            _ => Support::Journal,
+        });
+        let lumped_masses = additional_masses(&ctx, &spart.masses, u0)?;
+        let thrust_bearing_stiffness_n_per_m = match own_thrust {
+            Some(k) => k,
+            None => {
+                let k: f64 = bearings.iter().map(|b| b.axial_n_per_m).sum();
+                if k <= 0.0 {
+                    return Err(RexsError::MissingAttribute {
+                        id: sc.id,
+                        kind: sc.kind.clone(),
+                        attribute: "custom_gearsweep_thrust_bearing_axial_stiffness (or a bearing taking axial load)".into(),
+                        key: format!("shafts.{key}.thrust_bearing_stiffness_n_per_m"),
+                    });
+                }
+                ctx.notes.push(format!(
+                    "shafts.{key}.thrust_bearing_stiffness_n_per_m = {k}: the sum of the axial stiffnesses of the bearings taking axial load"
+                ));
+                tidy(k)
+            }
+        };
+        let uniform = sections.len() == 1;
+        shafts.push(ShaftConfig {
+            outer_diameter_mm: uniform.then(|| sections[0].outer_diameter_mm),
+            inner_diameter_mm: uniform.then(|| sections[0].inner_diameter_mm),
+            length_mm: length,
+            gear_position_mm,
+            thrust_bearing_stiffness_n_per_m,
+            coupling: coupling_cfg,
+            bearing_positions_mm: None,
+            sections: (!uniform).then(|| sections.clone()),
+            supports,
+            extra_supports,
+            lumped_masses,
+        });
+        lumped_todo.push((sc.id, gpart.gear, u0, sections));
+
+        let slide: Vec<i64> = main
+            .iter()
+            .filter(|b| matches!(b.model, BearingModel::Journal))
+            .map(|b| b.id)
+            .collect();
         let bk = format!("bearings.{key}");
         let mut datas = Vec::new();
-        let mut pos = Vec::new();
         for &b in &slide {
             let c = ctx.comp(b);
-            pos.push((
-                req(c, "u_coordinate_on_shaft_inner_side", MM, "shafts.bearing_spacing_mm")? - u0,
-                b,
-            ));
             let groove = num(c, "custom_gearsweep_groove_width", DEG)?;
             let supply = num(c, "custom_gearsweep_supply_pressure", PA_TO_BAR)?;
             let heat = num(c, "custom_gearsweep_heat_to_oil_fraction", NONE)?;
@@ -944,52 +1157,58 @@ pub fn import_model(m: &Model, file_name: &str, format: &str, opts: &ImportOptio
                 [groove.is_none(), supply.is_none(), heat.is_none()],
             ));
         }
-        for (i, (attr, v)) in datas[1].1.iter().enumerate() {
-            let w = datas[0].1[i].1;
-            if *v != w {
-                return Err(RexsError::NotRepresentable {
-                    id: datas[1].0,
-                    kind: "slide_bearing".into(),
-                    attribute: (*attr).into(),
-                    message: format!(
-                        "{v} differs from {w} of slide_bearing {}: gearsweep's two bearings of a shaft are identical",
-                        datas[0].0
-                    ),
-                });
+        if datas.len() == 2 {
+            for (i, (attr, v)) in datas[1].1.iter().enumerate() {
+                let w = datas[0].1[i].1;
+                if *v != w {
+                    return Err(RexsError::NotRepresentable {
+                        id: datas[1].0,
+                        kind: "slide_bearing".into(),
+                        attribute: (*attr).into(),
+                        message: format!(
+                            "{v} differs from {w} of slide_bearing {}: gearsweep's two bearings of a shaft are identical",
+                            datas[0].0
+                        ),
+                    });
+                }
             }
         }
-        for (k, name) in [
-            "groove_width_deg (30)",
-            "supply_pressure_bar (1)",
-            "heat_to_oil_fraction (0.8)",
-        ]
-        .iter()
-        .enumerate()
-        {
-            if datas[0].2[k] {
-                ctx.notes.push(format!(
-                    "{bk}.{name}: not in slide_bearing {}; default taken",
-                    datas[0].0
-                ));
+        if let Some(first) = datas.first() {
+            for (k, name) in [
+                "groove_width_deg (30)",
+                "supply_pressure_bar (1)",
+                "heat_to_oil_fraction (0.8)",
+            ]
+            .iter()
+            .enumerate()
+            {
+                if first.2[k] {
+                    ctx.notes.push(format!(
+                        "{bk}.{name}: not in slide_bearing {}; default taken",
+                        first.0
+                    ));
+                }
             }
+            ctx.prov.insert(bk.clone(), first.0);
+            let d = first.1;
+            journals.push(Some(JournalBearingConfig {
+                diameter_mm: d[0].1,
+                length_mm: d[1].1,
+                radial_clearance_um: d[2].1,
+                groove_width_deg: d[3].1,
+                supply_pressure_bar: d[4].1,
+                heat_to_oil_fraction: d[5].1,
+            }));
+        } else {
+            journals.push(None);
         }
-        ctx.prov.insert(bk.clone(), datas[0].0);
-        let d = datas[0].1;
-        bearings.push(JournalBearingConfig {
-            diameter_mm: d[0].1,
-            length_mm: d[1].1,
-            radial_clearance_um: d[2].1,
-            groove_width_deg: d[3].1,
-            supply_pressure_bar: d[4].1,
-            heat_to_oil_fraction: d[5].1,
-        });
-        pos.sort_by(|a, b| a.0.total_cmp(&b.0));
-        let lo = tidy(gear_position_mm - pos[0].0);
-        let hi = tidy(pos[1].0 - gear_position_mm);
-        // Bearings symmetric about the gear map onto the common spacing E_p; any
+        let pos = [main[0].position_mm, main[1].position_mm];
+        let lo = tidy(gear_position_mm - pos[0]);
+        let hi = tidy(pos[1] - gear_position_mm);
+        // Supports symmetric about the gear map onto the common spacing E_p; any
         // other layout onto the shaft's explicit `bearing_positions_mm`.
         let symmetric = (lo == hi && lo > 0.0).then_some(lo);
-        spacings.push((symmetric, [tidy(pos[0].0), tidy(pos[1].0)]));
+        spacings.push((symmetric, [tidy(pos[0]), tidy(pos[1])]));
     }
     // The common spacing is the first shaft's symmetric one; every shaft whose bearings
     // do not sit at ∓ that spacing gets explicit positions.
@@ -1003,10 +1222,23 @@ pub fn import_model(m: &Model, file_name: &str, format: &str, opts: &ImportOptio
             ));
         }
     }
+    // Gear bores the file does not give: the shaft section's outer diameter at the gear.
+    for (i, (gcfg, gid)) in [(&mut gears_cfg.pinion, pp.gear), (&mut gears_cfg.gear, gp.gear)]
+        .into_iter()
+        .enumerate()
+    {
+        if gcfg.bore_diameter_mm.is_nan() {
+            let d = shafts[i].section_at(shafts[i].gear_position_mm).outer_diameter_mm;
+            gcfg.bore_diameter_mm = d;
+            ctx.defaulted.push(format!(
+                "component {gid} (cylindrical_gear): custom_gearsweep_body_bore_diameter = {d} (the outer diameter of the shaft section at the gear; gearsweep's choice)"
+            ));
+        }
+    }
     let gear_shaft = shafts.pop().expect("two shafts");
     let pinion_shaft = shafts.pop().expect("two shafts");
-    let gear_bearing = bearings.pop().expect("two bearings");
-    let pinion_bearing = bearings.pop().expect("two bearings");
+    let gear_bearing = journals.pop().expect("two shafts");
+    let pinion_bearing = journals.pop().expect("two shafts");
 
     // Material: one for everything.
     material_ids.sort_unstable();
@@ -1043,6 +1275,23 @@ pub fn import_model(m: &Model, file_name: &str, format: &str, opts: &ImportOptio
     }
     ctx.prov.insert("material".into(), mat0);
 
+    // Other stages' gears on the two shafts: lumped masses and inertias.
+    let mut lumped = Vec::new();
+    for (shaft, own, u0, sections) in &lumped_todo {
+        let (masses, ids) = super::lumped::other_gears(m, *shaft, *own, *u0, sections, mat[2])?;
+        for (lm, id) in masses.iter().zip(&ids) {
+            ctx.notes.push(format!(
+                "cylindrical_gear {id} (another stage) on shaft {shaft}: a lumped mass of {} kg at {} mm",
+                lm.mass_kg, lm.position_mm
+            ));
+        }
+        lumped.push(masses);
+    }
+    let mut pinion_shaft = pinion_shaft;
+    let mut gear_shaft = gear_shaft;
+    pinion_shaft.lumped_masses.extend(lumped[0].iter().cloned());
+    gear_shaft.lumped_masses.extend(lumped[1].iter().cloned());
+
     // Lubricant.
     let lubes: Vec<&Component> = m.components.iter().filter(|c| c.kind == "lubricant").collect();
     let lube = match lubes.as_slice() {
@@ -1061,14 +1310,15 @@ pub fn import_model(m: &Model, file_name: &str, format: &str, opts: &ImportOptio
     let supply_temperature_c = match num(lube, "custom_gearsweep_supply_temperature", CELSIUS)? {
         Some(t) => t,
         None => {
-            let casing = m
-                .components
-                .iter()
-                .filter(|c| c.kind == "gear_casing")
-                .find_map(|c| num(c, "temperature_lubricant", CELSIUS).transpose().map(|t| (c.id, t)));
+            let mut casing = None;
+            for c in m.components.iter().filter(|c| c.kind == "gear_casing") {
+                if let Some(t) = ctx.op_num(c.id, "temperature_lubricant", CELSIUS)? {
+                    casing = Some((c.id, t));
+                    break;
+                }
+            }
             match casing {
                 Some((id, t)) => {
-                    let t = t?;
                     ctx.notes.push(format!(
                         "lubricant.supply_temperature_c: taken from gear_casing {id} `temperature_lubricant` (the operating oil temperature)"
                     ));
@@ -1085,6 +1335,23 @@ pub fn import_model(m: &Model, file_name: &str, format: &str, opts: &ImportOptio
             }
         }
     };
+    // Thermal data REXS has no attribute for: typical mineral-oil values (the paper
+    // rig's, docs/paper-rig.md); only the journal bearings' thermal model uses them.
+    let mut thermal = |attr: &str, units: Units, v: f64, what: &str| -> Result<f64, RexsError> {
+        Ok(match num(lube, attr, units)? {
+            Some(x) => x,
+            None => {
+                ctx.defaulted.push(format!(
+                    "component {} (lubricant): {attr} = {v} ({what} of a mineral oil; gearsweep's choice, docs/paper-rig.md)",
+                    lube.id
+                ));
+                v
+            }
+        })
+    };
+    let specific_heat_j_per_kg_k = thermal("custom_gearsweep_specific_heat", J_KGK, 2000.0, "specific heat")?;
+    let thermal_conductivity_w_per_m_k =
+        thermal("custom_gearsweep_thermal_conductivity", W_MK, 0.13, "thermal conductivity")?;
     let lubricant = LubricantConfig {
         grade: text(lube, "name").unwrap_or_else(|| lube.name.clone()),
         nu40_mm2_s: req(lube, "viscosity_at_40_degree_celsius", MM2_S, "lubricant.nu40_mm2_s")?,
@@ -1095,41 +1362,117 @@ pub fn import_model(m: &Model, file_name: &str, format: &str, opts: &ImportOptio
             KG_DM3,
             "lubricant.density_15c_kg_m3",
         )?,
-        specific_heat_j_per_kg_k: req(
-            lube,
-            "custom_gearsweep_specific_heat",
-            J_KGK,
-            "lubricant.specific_heat_j_per_kg_k",
-        )?,
-        thermal_conductivity_w_per_m_k: req(
-            lube,
-            "custom_gearsweep_thermal_conductivity",
-            W_MK,
-            "lubricant.thermal_conductivity_w_per_m_k",
-        )?,
+        specific_heat_j_per_kg_k,
+        thermal_conductivity_w_per_m_k,
         supply_temperature_c,
     };
 
-    // Operating point: the load case first, then the model.
-    let speed = match ctx.op_num(pp.shaft, "angular_velocity", RAD_S)? {
-        Some(w) => w,
-        None => ctx
-            .op_num(pp.shaft, "rotational_speed", RPM)?
-            .ok_or_else(|| RexsError::MissingAttribute {
-                id: pp.shaft,
-                kind: "shaft".into(),
-                attribute: "angular_velocity (rad / s) or rotational_speed (1 / min)".into(),
-                key: "operating.speed_rad_s".into(),
-            })?,
+    // Operating point: the load case first, then the model. A speed given on another
+    // shaft (or gear) and a torque given by an external load elsewhere are carried to
+    // the stage through the cylindrical stages (ω₂ = ω₁·z₁/z₂, lossless).
+    let speed_on = |id: i64| -> Result<Option<f64>, RexsError> {
+        Ok(match ctx.op_num(id, "angular_velocity", RAD_S)? {
+            Some(w) => Some(w),
+            None => ctx.op_num(id, "rotational_speed", RPM)?,
+        })
     };
-    let torque = ctx
-        .op_num(gp.shaft, "torque", N_M)?
-        .ok_or_else(|| RexsError::MissingAttribute {
-            id: gp.shaft,
-            kind: "shaft".into(),
-            attribute: "torque".into(),
-            key: "operating.torque_n_m".into(),
-        })?;
+    let mut known_speed = None;
+    for id in [pp.shaft, pp.gear] {
+        if let Some(w) = speed_on(id)? {
+            known_speed = Some((pp.shaft, w));
+            break;
+        }
+    }
+    if known_speed.is_none() {
+        for c in m.components.iter().filter(|c| matches!(c.kind.as_str(), "shaft" | "cylindrical_gear")) {
+            if let Some(w) = speed_on(c.id)? {
+                let shaft = if c.kind == "shaft" { Some(c.id) } else { super::stages::shaft_of(m, c.id) };
+                if let Some(sh) = shaft {
+                    known_speed = Some((sh, w));
+                    break;
+                }
+            }
+        }
+    }
+    let (speed_shaft, speed_given) = known_speed.ok_or_else(|| RexsError::MissingAttribute {
+        id: pp.shaft,
+        kind: "shaft".into(),
+        attribute: "angular_velocity (rad / s) or rotational_speed (1 / min)".into(),
+        key: "operating.speed_rad_s".into(),
+    })?;
+    let speeds = super::stages::shaft_speeds(m, speed_shaft, speed_given.abs());
+    let speed_of = |shaft: i64| -> Result<f64, RexsError> {
+        speeds.get(&shaft).copied().ok_or_else(|| {
+            RexsError::MissingComponent(format!(
+                "the speed of shaft {shaft} does not follow from the speed given on shaft {speed_shaft} through the cylindrical stages"
+            ))
+        })
+    };
+    let speed = if speed_shaft == pp.shaft {
+        speed_given
+    } else {
+        let w = tidy(speed_of(pp.shaft)?);
+        ctx.notes.push(format!(
+            "operating.speed_rad_s = {w}: from the speed of shaft {speed_shaft} through the stages' tooth ratios"
+        ));
+        w
+    };
+    let stage_data: Vec<i64> = ctx
+        .m
+        .relations
+        .iter()
+        .filter(|r| r.kind == "stage_gear_data" && r.role("stage") == Some(stage.id) && r.role("gear") == Some(gp.gear))
+        .filter_map(|r| r.role("stage_gear_data"))
+        .collect();
+    let mut torque = ctx.op_num(gp.shaft, "torque", N_M)?;
+    for &d in &stage_data {
+        if torque.is_none() {
+            torque = ctx.op_num(d, "torque", N_M)?;
+        }
+    }
+    if torque.is_none() {
+        // An external load's torque about the shaft axis, the one that defines it first.
+        let mut loads: Vec<(bool, i64, i64)> = Vec::new();
+        for r in m.relations.iter().filter(|r| r.kind == "assembly") {
+            if let (Some(sh), Some(l)) = (r.role("assembly"), r.role("part")) {
+                if ctx.comp(l).kind == "external_load" && ctx.comp(sh).kind == "shaft" {
+                    let defines = ctx
+                        .lc(l)
+                        .and_then(|c| text(c, "defines_torque"))
+                        .or_else(|| text(ctx.comp(l), "defines_torque"))
+                        .map(|t| t == "true")
+                        .unwrap_or(false)
+                        || matches!(
+                            ctx.comp(l).attribute("defines_torque").map(|a| &a.value),
+                            Some(Value::Bool(true))
+                        );
+                    loads.push((!defines, sh, l));
+                }
+            }
+        }
+        loads.sort();
+        for (_, sh, l) in loads {
+            if let Some(t) = ctx.op_num(l, "torque_around_u_axis", N_M)? {
+                if t == 0.0 {
+                    continue;
+                }
+                let power = (t * speed_of(sh)?).abs();
+                let tg = tidy(power / speed_of(gp.shaft)?);
+                ctx.notes.push(format!(
+                    "operating.torque_n_m = {tg}: external_load {l} ({t} N·m on shaft {sh}) carried to shaft {} through the stages' tooth ratios",
+                    gp.shaft
+                ));
+                torque = Some(tg);
+                break;
+            }
+        }
+    }
+    let torque = torque.ok_or_else(|| RexsError::MissingAttribute {
+        id: gp.shaft,
+        kind: "shaft".into(),
+        attribute: "torque (or an external_load's torque_around_u_axis)".into(),
+        key: "operating.torque_n_m".into(),
+    })?;
     if speed < 0.0 || torque < 0.0 {
         ctx.notes.push(format!(
             "operating point: signs dropped (speed {speed} rad/s, torque {torque} N·m); gearsweep's pinion drives, the gear brakes"
@@ -1220,10 +1563,12 @@ pub fn import_model(m: &Model, file_name: &str, format: &str, opts: &ImportOptio
             .to_string(),
         components: ctx.prov.clone(),
         ignored: ignored.clone(),
+        defaulted: ctx.defaulted.clone(),
     });
     Ok(Import {
         config,
         ignored,
+        defaulted: ctx.defaulted,
         notes: ctx.notes,
     })
 }
@@ -1248,5 +1593,45 @@ impl ShaftsDefaults {
         ShaftsDefaults {
             elements_per_span: s.elements_per_span,
         }
+    }
+}
+
+/// The `additional_mass` parts of a shaft as lumped masses (positions from the
+/// coupling end, `u0` = the u of the shaft's first section): `mass_of_component`,
+/// `moment_of_inertia_u_axis` (polar), `moment_of_inertia_v_axis` = `…_w_axis` (diametral).
+fn additional_masses(ctx: &Ctx, ids: &[i64], u0: f64) -> Result<Vec<LumpedMass>, RexsError> {
+    let mut out = Vec::new();
+    for &id in ids {
+        let c = ctx.comp(id);
+        let key = format!("lumped mass from additional_mass {id}");
+        let dv = num(c, "moment_of_inertia_v_axis", KG_M2)?.unwrap_or(0.0);
+        let dw = num(c, "moment_of_inertia_w_axis", KG_M2)?.unwrap_or(dv);
+        if dv != dw {
+            return Err(RexsError::NotRepresentable {
+                id,
+                kind: c.kind.clone(),
+                attribute: "moment_of_inertia_w_axis".into(),
+                message: format!("{dw} kg m^2 differs from moment_of_inertia_v_axis {dv}; gearsweep's lumped masses are axisymmetric"),
+            });
+        }
+        out.push(LumpedMass {
+            position_mm: tidy(req(c, "u_coordinate_on_shaft", MM, &key)? - u0),
+            mass_kg: req(c, "mass_of_component", KG, &key)?,
+            polar_inertia_kg_m2: num(c, "moment_of_inertia_u_axis", KG_M2)?.unwrap_or(0.0),
+            diametral_inertia_kg_m2: dv,
+            name: c.name.clone(),
+        });
+    }
+    Ok(out)
+}
+
+/// The coupling of a shaft whose file has none: laterally free (0 N/m), with the paper
+/// rig's torsional coupling (1e5 N·m/rad) and machine (0.5 kg·m² drive, 1.0 kg·m² brake),
+/// docs/paper-rig.md.
+fn default_coupling(key: &str) -> CouplingConfig {
+    CouplingConfig {
+        lateral_stiffness_n_per_m: 0.0,
+        torsional_stiffness_n_m_per_rad: 1.0e5,
+        machine_inertia_kg_m2: if key == "pinion" { 0.5 } else { 1.0 },
     }
 }

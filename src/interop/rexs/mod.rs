@@ -7,11 +7,15 @@
 
 mod export;
 mod import;
+mod lumped;
 pub mod model;
+mod stages;
+mod supports;
 
 pub use export::{write_model, ExportResults, EXPORT_REXS_VERSION};
 pub use import::{import_model, Import, ImportOptions};
 pub use model::{parse_json, parse_xml, to_json, to_xml, Model};
+pub use stages::{choose_stage, list_stages, StageInfo, StageKind};
 
 use crate::config::ConfigError;
 use std::path::Path;
@@ -117,6 +121,32 @@ pub enum RexsError {
         /// Why.
         message: String,
     },
+    /// The model has several gear stages and none was chosen: the listing.
+    #[error("the model has {} gear stages; choose one with --stage ID:\n{}", .0.len(), list(.0))]
+    ChooseStage(Vec<StageInfo>),
+    /// `--stage` names no stage of the model.
+    #[error("no gear stage {id} in the model; its stages:\n{}", list(.stages))]
+    NoSuchStage {
+        /// Id asked for.
+        id: i64,
+        /// The stages there are.
+        stages: Vec<StageInfo>,
+    },
+    /// A planetary, worm or bevel stage: refused by name.
+    #[error("{0}")]
+    RefusedStage(Box<StageInfo>),
+    /// A rolling (or concept) bearing whose stiffness the file does not give.
+    #[error(
+        "component {id} ({kind}, \"{name}\"): no `radial_stiffness` in the file; give the radial stiffness of such bearings with --rolling-bearing-stiffness-n-per-m N_PER_M"
+    )]
+    RollingBearingStiffness {
+        /// Bearing component id.
+        id: i64,
+        /// Its type.
+        kind: String,
+        /// Its name (often the catalogue designation).
+        name: String,
+    },
     /// The imported config fails validation.
     #[error("the imported config is invalid ({context})")]
     Config {
@@ -126,6 +156,10 @@ pub enum RexsError {
         #[source]
         source: ConfigError,
     },
+}
+
+fn list(stages: &[StageInfo]) -> String {
+    stages.iter().map(|s| format!("  {s}")).collect::<Vec<_>>().join("\n")
 }
 
 /// Whether a path names a REXS file by its extension (`.rexsj`, `.rexs`).
