@@ -359,7 +359,10 @@ pub fn write_model(cfg: &RigConfig, results: Option<&ExportResults>) -> Model {
             match (support, bc) {
                 (Support::Linear(l), _) => {
                     let id = linear_bearing(&mut b, &format!("{side} linear bearing {n}"), u, &l, false);
-                    b.rel("side", &[(id, "assembly"), (shaft, "inner_part"), (casing, "outer_part")]);
+                    b.rel(
+                        "side",
+                        &[(id, "assembly"), (shaft, "inner_part"), (casing, "outer_part")],
+                    );
                 }
                 (Support::Journal, Some(bc)) => {
                     let bearing = b.add(
@@ -394,7 +397,10 @@ pub fn write_model(cfg: &RigConfig, results: Option<&ExportResults>) -> Model {
                 &e.linear(),
                 true,
             );
-            b.rel("side", &[(id, "assembly"), (shaft, "inner_part"), (casing, "outer_part")]);
+            b.rel(
+                "side",
+                &[(id, "assembly"), (shaft, "inner_part"), (casing, "outer_part")],
+            );
         }
         for lm in &sc.lumped_masses {
             let name = if lm.name.is_empty() {
@@ -488,9 +494,21 @@ fn linear_bearing(b: &mut B, name: &str, u: f64, l: &LinearSupport, extra: bool)
         ),
         f("radial_stiffness", "N / m", 0.5 * (k[0][0] + k[1][1])),
         f("axial_stiffness", "N / m", l.axial_stiffness_n_per_m),
-        f("bending_stiffness", "N mm / rad", l.tilting_stiffness_n_m_per_rad * 1000.0),
-        arr("custom_gearsweep_stiffness_matrix", "N / m", &[k[0][0], k[0][1], k[1][0], k[1][1]]),
-        arr("custom_gearsweep_damping_matrix", "N s / m", &[c[0][0], c[0][1], c[1][0], c[1][1]]),
+        f(
+            "bending_stiffness",
+            "N mm / rad",
+            l.tilting_stiffness_n_m_per_rad * 1000.0,
+        ),
+        arr(
+            "custom_gearsweep_stiffness_matrix",
+            "N / m",
+            &[k[0][0], k[0][1], k[1][0], k[1][1]],
+        ),
+        arr(
+            "custom_gearsweep_damping_matrix",
+            "N s / m",
+            &[c[0][0], c[0][1], c[1][0], c[1][1]],
+        ),
     ];
     if extra {
         attrs.push(Attribute {

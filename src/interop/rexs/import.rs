@@ -300,7 +300,8 @@ fn rack_coefficient(
         return Ok(v);
     }
     if let Some((v, id)) = agree(ctx, rack, attrs[1], MM)? {
-        ctx.notes.push(format!("{key}: `{}` of component {id} over m_n", attrs[1]));
+        ctx.notes
+            .push(format!("{key}: `{}` of component {id} over m_n", attrs[1]));
         return Ok(tidy(v / mn));
     }
     if !attrs[2].is_empty() {
@@ -310,7 +311,8 @@ fn rack_coefficient(
     }
     let (v, source) = default;
     let line = format!("component {gear} (cylindrical_gear): {} = {v} ({source})", attrs[0]);
-    ctx.notes.push(format!("{key} = {v}: the file gives no reference profile; {source}"));
+    ctx.notes
+        .push(format!("{key} = {v}: the file gives no reference profile; {source}"));
     ctx.defaulted.push(line);
     Ok(v)
 }
@@ -576,7 +578,11 @@ pub fn import_model(m: &Model, file_name: &str, format: &str, opts: &ImportOptio
         }
     };
     let outside: Vec<String> = if several {
-        m.components.iter().filter(|c| !kept.contains(&c.id)).map(label).collect()
+        m.components
+            .iter()
+            .filter(|c| !kept.contains(&c.id))
+            .map(label)
+            .collect()
     } else {
         Vec::new()
     };
@@ -590,7 +596,9 @@ pub fn import_model(m: &Model, file_name: &str, format: &str, opts: &ImportOptio
     let unsupported: Vec<String> = m
         .components
         .iter()
-        .filter(|c| (!several && !kept.contains(&c.id)) || (kept.contains(&c.id) && !SUPPORTED.contains(&c.kind.as_str())))
+        .filter(|c| {
+            (!several && !kept.contains(&c.id)) || (kept.contains(&c.id) && !SUPPORTED.contains(&c.kind.as_str()))
+        })
         .map(label)
         .collect();
     if !unsupported.is_empty() && !opts.ignore_unsupported {
@@ -695,7 +703,11 @@ pub fn import_model(m: &Model, file_name: &str, format: &str, opts: &ImportOptio
             &rack,
             p.gear,
             normal_module_mm,
-            ["dedendum_coefficient_reference_profile", "dedendum_reference_profile", "addendum_coefficient_basic_profile"],
+            [
+                "dedendum_coefficient_reference_profile",
+                "dedendum_reference_profile",
+                "addendum_coefficient_basic_profile",
+            ],
             (1.0, "ISO 53 profile A: basic-rack addendum h_aP* = 1"),
             &format!("{key}.addendum_coefficient"),
         )?;
@@ -704,7 +716,11 @@ pub fn import_model(m: &Model, file_name: &str, format: &str, opts: &ImportOptio
             &rack,
             p.gear,
             normal_module_mm,
-            ["addendum_coefficient_reference_profile", "addendum_reference_profile", ""],
+            [
+                "addendum_coefficient_reference_profile",
+                "addendum_reference_profile",
+                "",
+            ],
             (1.25, "ISO 53 profile A: basic-rack dedendum h_fP* = 1.25"),
             &format!("{key}.dedendum_coefficient"),
         )?;
@@ -1073,7 +1089,11 @@ pub fn import_model(m: &Model, file_name: &str, format: &str, opts: &ImportOptio
         // With gearsweep's own thrust stiffness the bearings' axial stiffnesses are their
         // own (in addition to it); otherwise they make up the thrust stiffness.
         let with_axial = |b: &Bearing, mut l: LinearSupport| {
-            l.axial_stiffness_n_per_m = if own_thrust.is_some() { b.axial_given.unwrap_or(0.0) } else { 0.0 };
+            l.axial_stiffness_n_per_m = if own_thrust.is_some() {
+                b.axial_given.unwrap_or(0.0)
+            } else {
+                0.0
+            };
             l
         };
         for (e, b) in extra_supports
@@ -1095,7 +1115,8 @@ pub fn import_model(m: &Model, file_name: &str, format: &str, opts: &ImportOptio
                     return Err(RexsError::MissingAttribute {
                         id: sc.id,
                         kind: sc.kind.clone(),
-                        attribute: "custom_gearsweep_thrust_bearing_axial_stiffness (or a bearing taking axial load)".into(),
+                        attribute: "custom_gearsweep_thrust_bearing_axial_stiffness (or a bearing taking axial load)"
+                            .into(),
                         key: format!("shafts.{key}.thrust_bearing_stiffness_n_per_m"),
                     });
                 }
@@ -1183,10 +1204,8 @@ pub fn import_model(m: &Model, file_name: &str, format: &str, opts: &ImportOptio
             .enumerate()
             {
                 if first.2[k] {
-                    ctx.notes.push(format!(
-                        "{bk}.{name}: not in slide_bearing {}; default taken",
-                        first.0
-                    ));
+                    ctx.notes
+                        .push(format!("{bk}.{name}: not in slide_bearing {}; default taken", first.0));
                 }
             }
             ctx.prov.insert(bk.clone(), first.0);
@@ -1350,8 +1369,12 @@ pub fn import_model(m: &Model, file_name: &str, format: &str, opts: &ImportOptio
         })
     };
     let specific_heat_j_per_kg_k = thermal("custom_gearsweep_specific_heat", J_KGK, 2000.0, "specific heat")?;
-    let thermal_conductivity_w_per_m_k =
-        thermal("custom_gearsweep_thermal_conductivity", W_MK, 0.13, "thermal conductivity")?;
+    let thermal_conductivity_w_per_m_k = thermal(
+        "custom_gearsweep_thermal_conductivity",
+        W_MK,
+        0.13,
+        "thermal conductivity",
+    )?;
     let lubricant = LubricantConfig {
         grade: text(lube, "name").unwrap_or_else(|| lube.name.clone()),
         nu40_mm2_s: req(lube, "viscosity_at_40_degree_celsius", MM2_S, "lubricant.nu40_mm2_s")?,
@@ -1384,9 +1407,17 @@ pub fn import_model(m: &Model, file_name: &str, format: &str, opts: &ImportOptio
         }
     }
     if known_speed.is_none() {
-        for c in m.components.iter().filter(|c| matches!(c.kind.as_str(), "shaft" | "cylindrical_gear")) {
+        for c in m
+            .components
+            .iter()
+            .filter(|c| matches!(c.kind.as_str(), "shaft" | "cylindrical_gear"))
+        {
             if let Some(w) = speed_on(c.id)? {
-                let shaft = if c.kind == "shaft" { Some(c.id) } else { super::stages::shaft_of(m, c.id) };
+                let shaft = if c.kind == "shaft" {
+                    Some(c.id)
+                } else {
+                    super::stages::shaft_of(m, c.id)
+                };
                 if let Some(sh) = shaft {
                     known_speed = Some((sh, w));
                     break;

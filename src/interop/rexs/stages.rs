@@ -52,7 +52,14 @@ pub struct StageInfo {
 
 impl fmt::Display for StageInfo {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "stage {} ({}, \"{}\"): {}", self.id, self.component_type, self.name, self.kind.name())?;
+        write!(
+            f,
+            "stage {} ({}, \"{}\"): {}",
+            self.id,
+            self.component_type,
+            self.name,
+            self.kind.name()
+        )?;
         let gears: Vec<String> = self
             .gears
             .iter()
@@ -132,7 +139,10 @@ pub fn list_stages(m: &Model) -> Vec<StageInfo> {
         .iter()
         .filter_map(|c| {
             let kind = STAGE_TYPES.iter().find(|(t, _)| *t == c.kind)?.1;
-            let rel = m.relations.iter().find(|r| r.kind == "stage" && r.role("stage") == Some(c.id));
+            let rel = m
+                .relations
+                .iter()
+                .find(|r| r.kind == "stage" && r.role("stage") == Some(c.id));
             let gears: Vec<(i64, Option<f64>, Option<i64>)> = rel
                 .map(|r| {
                     ["gear_1", "gear_2"]
@@ -150,7 +160,9 @@ pub fn list_stages(m: &Model) -> Vec<StageInfo> {
                 .any(|(g, _, _)| m.component(*g).map(|gc| gc.kind == "ring_gear").unwrap_or(false));
             // Before REXS 1.5 a planetary stage is written as cylindrical stages
             // (sun–planet, planet–ring) with a ring gear, a planet carrier and planet relations.
-            let kind = if kind == StageKind::Cylindrical && (ring || planet_named.contains(&c.id) || (has_carrier && planet_shafts(m, &gears))) {
+            let kind = if kind == StageKind::Cylindrical
+                && (ring || planet_named.contains(&c.id) || (has_carrier && planet_shafts(m, &gears)))
+            {
                 StageKind::Planetary
             } else if kind == StageKind::Cylindrical
                 && gears.iter().any(|(g, _, _)| {
@@ -190,7 +202,9 @@ fn planet_shafts(m: &Model, gears: &[(i64, Option<f64>, Option<i64>)]) -> bool {
         .filter(|r| PLANET_RELATIONS.contains(&r.kind.as_str()))
         .filter_map(|r| r.role("shaft"))
         .collect();
-    gears.iter().any(|(_, _, s)| s.map(|s| planet.contains(&s)).unwrap_or(false))
+    gears
+        .iter()
+        .any(|(_, _, s)| s.map(|s| planet.contains(&s)).unwrap_or(false))
 }
 
 /// True when the stage names its two gears (a `stage` relation with `gear_1` and `gear_2`).
@@ -211,8 +225,7 @@ pub fn choose_stage(m: &Model, wanted: Option<i64>) -> Result<StageInfo, RexsErr
         },
         None => {
             let complete: Vec<&StageInfo> = stages.iter().filter(|s| is_complete(s)).collect();
-            let cylindrical: Vec<&&StageInfo> =
-                complete.iter().filter(|s| s.kind == StageKind::Cylindrical).collect();
+            let cylindrical: Vec<&&StageInfo> = complete.iter().filter(|s| s.kind == StageKind::Cylindrical).collect();
             match (complete.len(), cylindrical.as_slice()) {
                 (1, [one]) => (**one).clone(),
                 (0, _) => match stages.iter().find(|s| s.kind != StageKind::Cylindrical) {

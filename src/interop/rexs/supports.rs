@@ -113,7 +113,14 @@ pub(super) fn shaft_bearings(
                 ));
             }
         }
-        let position_mm = tidy(req(b, "u_coordinate_on_shaft_inner_side", MM, "shafts.*.bearing_positions_mm")? - u0);
+        let position_mm = tidy(
+            req(
+                b,
+                "u_coordinate_on_shaft_inner_side",
+                MM,
+                "shafts.*.bearing_positions_mm",
+            )? - u0,
+        );
         if b.kind == "slide_bearing" {
             out.push(Bearing {
                 id: b.id,
@@ -211,7 +218,11 @@ pub(super) fn carried_bearings(m: &Model, shaft: i64, stage_shafts: [i64; 2]) ->
     m.relations
         .iter()
         .filter(|r| r.kind == "side" && r.role("outer_part") == Some(shaft))
-        .filter(|r| r.role("inner_part").map(|i| !stage_shafts.contains(&i)).unwrap_or(false))
+        .filter(|r| {
+            r.role("inner_part")
+                .map(|i| !stage_shafts.contains(&i))
+                .unwrap_or(false)
+        })
         .filter_map(|r| r.role("assembly"))
         .collect()
 }
