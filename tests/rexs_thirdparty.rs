@@ -294,3 +294,37 @@ fn modes_first_bending_frequencies_match_a_rigid_shaft_estimate() {
         }
     }
 }
+
+#[test]
+fn older_and_alternative_attribute_names_are_read() {
+    // REXS 1.2+ `transverse_module` instead of `normal_module` (m_n = m_t·cos β) and the
+    // tool's reference profile as lengths (`…_reference_profile`, mm, ÷ m_n) instead of
+    // coefficients: the same stage as with the standard names, to 1e-12.
+    let mut v: Value = serde_json::from_str(&std::fs::read_to_string(JSON).unwrap()).unwrap();
+    let mt = 4.5 / 21f64.to_radians().cos();
+    for c in v["model"]["components"].as_array_mut().unwrap() {
+        if c["id"] == 15 || c["id"] == 17 {
+            let attrs = c["attributes"].as_array_mut().unwrap();
+            let a = attrs.iter_mut().find(|a| a["id"] == "normal_module").unwrap();
+            *a = serde_json::json!({"id": "transverse_module", "unit": "mm", "floating_point": mt});
+            attrs.push(
+                serde_json::json!({"id": "addendum_reference_profile", "unit": "mm", "floating_point": 1.4 * 4.5}),
+            );
+            attrs.push(serde_json::json!({"id": "dedendum_reference_profile", "unit": "mm", "floating_point": 4.5}));
+        }
+    }
+    let m = rexs::parse_json(&v.to_string()).unwrap();
+    let imp = rexs::import_model(&m, "edited.rexsj", "REXS JSON", &opts(19)).unwrap();
+    let g = &imp.config.gears;
+    assert!((g.normal_module_mm - 4.5).abs() < 1e-12, "{}", g.normal_module_mm);
+    assert!((g.pinion.dedendum_coefficient - 1.4).abs() < 1e-12);
+    assert!((g.gear.addendum_coefficient - 1.0).abs() < 1e-12);
+    // No ISO 53 default was needed for the profile any more.
+    assert!(
+        !imp.defaulted
+            .iter()
+            .any(|d| d.contains("coefficient_reference_profile")),
+        "{:#?}",
+        imp.defaulted
+    );
+}
