@@ -150,9 +150,10 @@ fn rolling_bearings_without_stiffness_ask_for_the_flag() {
 
 #[test]
 fn cli_lists_the_stages_without_stage_and_imports_one_with_it() {
-    let (code, _, err) = gearsweep(&["import", JSON, "--load-case", "1"]);
+    let (code, _, err) = gearsweep(&["import", JSON]);
     assert_ne!(code, 0);
     for s in [
+        "and 4 load cases (1, 2, 3, 4): choose one with --load-case",
         "2 gear stages; choose one with --stage",
         "stage 19 (cylindrical_stage, \"Cylindrical stage [24]\")",
         "gear 15 (27 teeth, shaft 12) / gear 17 (51 teeth, shaft 13)",

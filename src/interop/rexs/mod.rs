@@ -122,8 +122,13 @@ pub enum RexsError {
         message: String,
     },
     /// The model has several gear stages and none was chosen: the listing.
-    #[error("the model has {} gear stages; choose one with --stage ID:\n{}", .0.len(), list(.0))]
-    ChooseStage(Vec<StageInfo>),
+    #[error("the model has {} gear stages; choose one with --stage ID:\n{}{}", .stages.len(), list(.stages), load_case_list(.load_cases))]
+    ChooseStage {
+        /// The stages.
+        stages: Vec<StageInfo>,
+        /// Ids of the load cases of the load spectrum (choose one with --load-case).
+        load_cases: Vec<i64>,
+    },
     /// `--stage` names no stage of the model.
     #[error("no gear stage {id} in the model; its stages:\n{}", list(.stages))]
     NoSuchStage {
@@ -156,6 +161,17 @@ pub enum RexsError {
         #[source]
         source: ConfigError,
     },
+}
+
+fn load_case_list(ids: &[i64]) -> String {
+    match ids {
+        [] | [_] => String::new(),
+        many => format!(
+            "\nand {} load cases ({}): choose one with --load-case",
+            many.len(),
+            many.iter().map(|i| i.to_string()).collect::<Vec<_>>().join(", ")
+        ),
+    }
 }
 
 fn list(stages: &[StageInfo]) -> String {

@@ -238,7 +238,12 @@ pub fn choose_stage(m: &Model, wanted: Option<i64>) -> Result<StageInfo, RexsErr
                     }
                 },
                 (1, []) => (*complete[0]).clone(),
-                _ => return Err(RexsError::ChooseStage(stages)),
+                _ => {
+                    return Err(RexsError::ChooseStage {
+                        stages,
+                        load_cases: m.load_cases.iter().map(|l| l.id).collect(),
+                    })
+                }
             }
         }
     };
