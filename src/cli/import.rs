@@ -14,8 +14,8 @@ pub struct Args {
     /// Config file to write (JSON, with a `provenance` block); stdout when left out.
     #[arg(long)]
     out: Option<PathBuf>,
-    /// Leave out components gearsweep cannot model (rolling bearings, planetary or
-    /// further stages…) instead of refusing the file; they are listed.
+    /// Leave out components gearsweep cannot model (shaft shoulders, grooves, fits…)
+    /// instead of refusing the file; they are listed.
     #[arg(long = "ignore-unsupported")]
     ignore_unsupported: bool,
     /// Load case of the load spectrum to take the operating point from.
