@@ -197,7 +197,9 @@ fn reference_to_a_missing_component_is_refused() {
 }
 
 #[test]
-fn stepped_shaft_is_refused_naming_the_section() {
+fn conical_section_is_refused_naming_the_section() {
+    // Stepped shafts are read (issue 18, tests/rexs_thirdparty.rs); a section whose end
+    // diameter differs from its begin (a cone) is not.
     let mut sid = 0;
     let err = edited(|v| {
         sid = id_of(v, "shaft_section", "gear shaft section");
@@ -210,7 +212,7 @@ fn stepped_shaft_is_refused_naming_the_section() {
         err.contains(&format!("component {sid} (shaft_section)")) && err.contains("outer_diameter_end"),
         "{err}"
     );
-    assert!(err.contains("stepped"), "{err}");
+    assert!(err.contains("conical"), "{err}");
 }
 
 #[test]
@@ -264,7 +266,7 @@ fn unsupported_components_are_refused_then_ignored_and_listed() {
         &text,
         &ImportOptions {
             ignore_unsupported: true,
-            load_case: None,
+            ..ImportOptions::default()
         },
     )
     .unwrap();

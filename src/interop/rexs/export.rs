@@ -2,7 +2,7 @@
 
 use super::import::ModelSettings;
 use super::model::{Attribute, Component, LoadCase, Model, Ref, Relation, Value};
-use crate::config::{ReliefShape, RigConfig};
+use crate::config::{LinearSupport, ReliefShape, RigConfig, Support};
 use crate::gear::GearPairGeometry;
 
 /// REXS version written.
@@ -352,27 +352,74 @@ pub fn write_model(cfg: &RigConfig, results: Option<&ExportResults>) -> Model {
         );
         b.rel("coupling", &[(coupling, "assembly"), (shaft, "side_1")]);
         let [u1, u2] = sc.bearing_positions(cfg.shafts.bearing_spacing_mm);
-        // Journal bearings only (linear supports are not exported yet).
-        for (n, u, bc) in bc.into_iter().flat_map(|bc| [(1, u1, bc), (2, u2, bc)]) {
-            let bearing = b.add(
-                "slide_bearing",
-                &format!("{side} journal bearing {n}"),
-                vec![
-                    f("inner_diameter", "mm", bc.diameter_mm),
-                    f("width", "mm", bc.length_mm),
-                    f("u_coordinate_on_shaft_inner_side", "mm", u),
-                    f("u_coordinate_on_shaft_outer_side", "mm", u),
-                    f("custom_gearsweep_radial_clearance", "mum", bc.radial_clearance_um),
-                    f("custom_gearsweep_groove_width", "deg", bc.groove_width_deg),
-                    f("custom_gearsweep_supply_pressure", "Pa", bc.supply_pressure_bar * 1e5),
-                    f("custom_gearsweep_heat_to_oil_fraction", "none", bc.heat_to_oil_fraction),
-                ],
+        // The two main supports: journal bearings as slide_bearings, linear ones (and
+        // the extra supports) as concept_bearings; lumped masses as additional_masses.
+        for (n, (u, support)) in [(u1, sc.supports[0]), (u2, sc.supports[1])].into_iter().enumerate() {
+            let n = n + 1;
+            match (support, bc) {
+                (Support::Linear(l), _) => {
+                    let id = linear_bearing(&mut b, &format!("{side} linear bearing {n}"), u, &l, false);
+                    b.rel(
+                        "side",
+                        &[(id, "assembly"), (shaft, "inner_part"), (casing, "outer_part")],
+                    );
+                }
+                (Support::Journal, Some(bc)) => {
+                    let bearing = b.add(
+                        "slide_bearing",
+                        &format!("{side} journal bearing {n}"),
+                        vec![
+                            f("inner_diameter", "mm", bc.diameter_mm),
+                            f("width", "mm", bc.length_mm),
+                            f("u_coordinate_on_shaft_inner_side", "mm", u),
+                            f("u_coordinate_on_shaft_outer_side", "mm", u),
+                            f("custom_gearsweep_radial_clearance", "mum", bc.radial_clearance_um),
+                            f("custom_gearsweep_groove_width", "deg", bc.groove_width_deg),
+                            f("custom_gearsweep_supply_pressure", "Pa", bc.supply_pressure_bar * 1e5),
+                            f("custom_gearsweep_heat_to_oil_fraction", "none", bc.heat_to_oil_fraction),
+                        ],
+                    );
+                    b.rel(
+                        "side",
+                        &[(bearing, "assembly"), (shaft, "inner_part"), (casing, "outer_part")],
+                    );
+                    bearing_ids.push(bearing);
+                }
+                // A journal support without journal data: an invalid config, not written.
+                (Support::Journal, None) => {}
+            }
+        }
+        for (n, e) in sc.extra_supports.iter().enumerate() {
+            let id = linear_bearing(
+                &mut b,
+                &format!("{side} extra support {}", n + 1),
+                e.position_mm,
+                &e.linear(),
+                true,
             );
             b.rel(
                 "side",
-                &[(bearing, "assembly"), (shaft, "inner_part"), (casing, "outer_part")],
+                &[(id, "assembly"), (shaft, "inner_part"), (casing, "outer_part")],
             );
-            bearing_ids.push(bearing);
+        }
+        for lm in &sc.lumped_masses {
+            let name = if lm.name.is_empty() {
+                format!("{side} lumped mass")
+            } else {
+                lm.name.clone()
+            };
+            let id = b.add(
+                "additional_mass",
+                &name,
+                vec![
+                    f("u_coordinate_on_shaft", "mm", lm.position_mm),
+                    f("mass_of_component", "kg", lm.mass_kg),
+                    f("moment_of_inertia_u_axis", "kg m^2", lm.polar_inertia_kg_m2),
+                    f("moment_of_inertia_v_axis", "kg m^2", lm.diametral_inertia_kg_m2),
+                    f("moment_of_inertia_w_axis", "kg m^2", lm.diametral_inertia_kg_m2),
+                ],
+            );
+            b.rel("assembly", &[(shaft, "assembly"), (id, "part")]);
         }
         let mut lc_attrs = Vec::new();
         if side == "pinion" {
@@ -420,4 +467,55 @@ pub fn write_model(cfg: &RigConfig, results: Option<&ExportResults>) -> Model {
         components: load,
     });
     b.m
+}
+
+/// A linear support as a REXS `concept_bearing`: the standard `radial_stiffness`
+/// (N/m, the mean of k_xx and k_yy), `axial_stiffness` (N/m) and `bending_stiffness`
+/// (N mm/rad), and the exact matrices as `custom_gearsweep_stiffness_matrix` /
+/// `custom_gearsweep_damping_matrix` ([xx, xy, yx, yy]). `extra` marks an extra support.
+fn linear_bearing(b: &mut B, name: &str, u: f64, l: &LinearSupport, extra: bool) -> i64 {
+    let k = l.stiffness_n_per_m;
+    let c = l.damping_n_s_per_m;
+    let mut attrs = vec![
+        f("u_coordinate_on_shaft_inner_side", "mm", u),
+        f("u_coordinate_on_shaft_outer_side", "mm", u),
+        Attribute {
+            id: "radial_force_absorption".into(),
+            unit: "none".into(),
+            value: Value::Bool(true),
+        },
+        s(
+            "axial_force_absorption",
+            if l.axial_stiffness_n_per_m > 0.0 {
+                "both_directions"
+            } else {
+                "no_direction"
+            },
+        ),
+        f("radial_stiffness", "N / m", 0.5 * (k[0][0] + k[1][1])),
+        f("axial_stiffness", "N / m", l.axial_stiffness_n_per_m),
+        f(
+            "bending_stiffness",
+            "N mm / rad",
+            l.tilting_stiffness_n_m_per_rad * 1000.0,
+        ),
+        arr(
+            "custom_gearsweep_stiffness_matrix",
+            "N / m",
+            &[k[0][0], k[0][1], k[1][0], k[1][1]],
+        ),
+        arr(
+            "custom_gearsweep_damping_matrix",
+            "N s / m",
+            &[c[0][0], c[0][1], c[1][0], c[1][1]],
+        ),
+    ];
+    if extra {
+        attrs.push(Attribute {
+            id: "custom_gearsweep_extra_support".into(),
+            unit: "none".into(),
+            value: Value::Bool(true),
+        });
+    }
+    b.add("concept_bearing", name, attrs)
 }
