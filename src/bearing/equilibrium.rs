@@ -209,11 +209,127 @@ pub fn static_equilibrium(
             break;
         }
     }
+    // Newton stalled (light loads on large clearances, where the residual's valley
+    // bends): the 1-D problem in ε never does.
+    load_magnitude_root(solver, load, omega, mu, opts.tolerance).map_err(|e| match e {
+        BearingError::EquilibriumNotFound { .. } => BearingError::EquilibriumNotFound {
+            bearing: name.clone(),
+            iterations: opts.max_iterations,
+            residual: norm,
+            eccentricity: q[0].hypot(q[1]),
+        },
+        other => other,
+    })
+}
+
+/// Largest eccentricity ratio the fallback brackets to: beyond it the film is below
+/// 10⁻⁶ c (a few hundredths of a nanometre on any real clearance) and the load has
+/// no hydrodynamic answer.
+const MAX_BRACKET_ECCENTRICITY: f64 = 1.0 - 1e-6;
+
+/// The equilibrium under `load` (N) at `omega` (rad/s) and `mu` (Pa·s) as a 1-D root
+/// in ε: [`at_eccentricity`] turns the journal until the film force opposes the load,
+/// and the carried load W(ε) grows monotonically from 0 (ε → 0) to ∞ (ε → 1), so
+/// ln(W(ε)/|W|) = 0 has exactly one root, bracketed and found by the Illinois
+/// (modified regula falsi) method in ε with bisection steps when it is slow. A load
+/// the film cannot carry below ε = 1 − 10⁻⁶ is [`BearingError::JournalTouchesBearing`].
+fn load_magnitude_root(
+    solver: &mut ReynoldsSolver,
+    load: [f64; 2],
+    omega: f64,
+    mu: f64,
+    tolerance: f64,
+) -> Result<Equilibrium, BearingError> {
+    let w = load[0].hypot(load[1]);
+    let angle = load[1].atan2(load[0]);
+    let mut solves = 0usize;
+    let mut g = |s: &mut ReynoldsSolver, e: f64| -> Result<(f64, Equilibrium), BearingError> {
+        let eq = at_eccentricity(s, e, angle, omega, mu)?;
+        solves += eq.field_solves;
+        let carried = eq.load[0].hypot(eq.load[1]);
+        Ok(((carried / w).ln(), eq))
+    };
+    // Bracket: halve ε down from 0.5 or step it towards the wall (1 − ε halved).
+    let (mut lo, mut hi) = (0.5, 0.5);
+    let (mut glo, mut eq_lo) = g(solver, lo)?;
+    let (mut ghi, mut eq_hi) = (glo, eq_lo.clone());
+    let mut steps = 1usize;
+    if glo > 0.0 {
+        while ghi > 0.0 && glo > 0.0 {
+            hi = lo;
+            ghi = glo;
+            eq_hi = eq_lo.clone();
+            lo *= 0.5;
+            if lo < 1e-9 {
+                break;
+            }
+            (glo, eq_lo) = g(solver, lo)?;
+            steps += 1;
+        }
+    } else {
+        while ghi < 0.0 {
+            lo = hi;
+            glo = ghi;
+            eq_lo = eq_hi.clone();
+            if hi >= MAX_BRACKET_ECCENTRICITY {
+                return Err(BearingError::JournalTouchesBearing {
+                    bearing: solver.bearing().name.clone(),
+                    eccentricity: hi,
+                });
+            }
+            hi = (1.0 - 0.5 * (1.0 - hi)).min(MAX_BRACKET_ECCENTRICITY);
+            (ghi, eq_hi) = g(solver, hi)?;
+            steps += 1;
+        }
+    }
+    let close = |gv: f64| gv.abs() <= 0.5 * tolerance;
+    if close(glo) {
+        return Ok(Equilibrium { newton_iterations: steps, field_solves: solves, ..eq_lo });
+    }
+    if close(ghi) {
+        return Ok(Equilibrium { newton_iterations: steps, field_solves: solves, ..eq_hi });
+    }
+    if !(glo < 0.0 && ghi > 0.0) {
+        return Err(BearingError::EquilibriumNotFound {
+            bearing: solver.bearing().name.clone(),
+            iterations: steps,
+            residual: glo.abs().min(ghi.abs()),
+            eccentricity: lo,
+        });
+    }
+    // Illinois: the retained end's value is halved when the same end stays twice.
+    let mut side = 0i32;
+    for _ in 0..200 {
+        let mut e = (lo * ghi - hi * glo) / (ghi - glo);
+        if !(e > lo && e < hi) || (hi - lo) < 1e-15 {
+            e = 0.5 * (lo + hi);
+        }
+        let (ge, eq) = g(solver, e)?;
+        steps += 1;
+        if close(ge) || (hi - lo) < 1e-15 {
+            return Ok(Equilibrium { newton_iterations: steps, field_solves: solves, ..eq });
+        }
+        if ge < 0.0 {
+            lo = e;
+            glo = ge;
+            if side == -1 {
+                ghi *= 0.5;
+            }
+            side = -1;
+        } else {
+            hi = e;
+            ghi = ge;
+            if side == 1 {
+                glo *= 0.5;
+            }
+            side = 1;
+        }
+    }
     Err(BearingError::EquilibriumNotFound {
-        bearing: name,
-        iterations: opts.max_iterations,
-        residual: norm,
-        eccentricity: q[0].hypot(q[1]),
+        bearing: solver.bearing().name.clone(),
+        iterations: steps,
+        residual: glo.abs().min(ghi.abs()),
+        eccentricity: 0.5 * (lo + hi),
     })
 }
 

@@ -17,6 +17,7 @@ mod coefficients;
 mod equilibrium;
 mod error;
 pub mod film;
+pub mod film_limit;
 mod lubricant;
 pub mod report;
 pub mod reynolds;

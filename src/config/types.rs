@@ -346,6 +346,12 @@ pub struct JournalBearingConfig {
     /// Share of the friction power carried away by the oil (global thermal model).
     #[serde(default = "default_heat_to_oil")]
     pub heat_to_oil_fraction: f64,
+    /// Smallest static minimum film thickness h_min = c(1 − ε) accepted (µm); below it
+    /// the case fails ("film too thin"). Default: full-film lubrication, Λ = 3 on the
+    /// combined roughness of a ground journal and a bored bush (3.36 µm,
+    /// `bearing::film_limit`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub min_film_thickness_um: Option<f64>,
 }
 
 fn default_groove_width() -> f64 {

@@ -143,6 +143,10 @@ fn bearing(key: &str, b: &JournalBearingConfig, shaft: &ShaftConfig) -> R {
     within(&k("groove_width_deg"), b.groove_width_deg, 0.0, 90.0, false)?;
     non_negative(&k("supply_pressure_bar"), b.supply_pressure_bar)?;
     within(&k("heat_to_oil_fraction"), b.heat_to_oil_fraction, 0.0, 1.0, false)?;
+    if let Some(h) = b.min_film_thickness_um {
+        // A limit at or above the clearance rejects every equilibrium (ε ≥ 0).
+        within(&k("min_film_thickness_um"), h, 0.0, b.radial_clearance_um, true)?;
+    }
     // A clearance ratio c/R beyond 1/100 is not a journal bearing any more.
     let ratio = b.radial_clearance_um * 1e-3 / (0.5 * b.diameter_mm);
     if ratio > 0.01 {

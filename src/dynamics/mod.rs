@@ -46,6 +46,23 @@ pub enum DynamicsError {
         /// Last Newton step (m).
         residual: f64,
     },
+    /// The static equilibrium exists but its film is thinner than the roughness allows
+    /// (mixed lubrication, outside the Reynolds model): `bearing::film_limit`.
+    #[error("bearing `{bearing}`: film too thin: h_min = {h_min_um:.2} µm below the limit {limit_um:.2} µm (key {key}; {source_note}) at the static equilibrium, ε = {eccentricity:.4}")]
+    FilmTooThin {
+        /// Name of the bearing.
+        bearing: String,
+        /// Static minimum film thickness c(1 − ε) (µm).
+        h_min_um: f64,
+        /// The limit (µm).
+        limit_um: f64,
+        /// Config key that sets the limit.
+        key: String,
+        /// Where the limit comes from (the default's roughness, or "set in the config").
+        source_note: String,
+        /// Static eccentricity ratio.
+        eccentricity: f64,
+    },
     /// Newton–Raphson did not converge within its iterations, even after step halving.
     #[error("Newton diverged at step {step} (t = {time_s:.6} s): last correction {residual:.3e} m")]
     NewtonDiverged {

@@ -9,7 +9,7 @@
 use super::model::CaseModel;
 use super::DynamicsError;
 use crate::bearing::{static_equilibrium, thermal_equilibrium, Bearing, EquilibriumOptions, ReynoldsSolver};
-use crate::bearing::{Method, ThermalOptions, DEFAULT_NODES};
+use crate::bearing::{film_limit, Method, ThermalOptions, DEFAULT_NODES};
 use crate::gear::MeshModel;
 use nalgebra::{DMatrix, DVector, SMatrix, SVector};
 
@@ -21,6 +21,9 @@ const TORSIONAL_DATUM: f64 = 1e6;
 /// bearing forces: without bearings each shaft can rock about its coupling, so K_S + K_C
 /// alone is singular; the split K + k₀ (condensed) and F_b + k₀ y (nonlinear) is exact.
 const BEARING_SPLIT: f64 = 1e8;
+
+/// Newton steps of the condensed static problem.
+const MAX_STATIC_NEWTON: usize = 100;
 
 /// The static equilibrium of one case.
 #[derive(Debug, Clone)]
@@ -104,7 +107,7 @@ fn solve_static(
         }
     };
     let mut forces = [[0.0; 2]; 4];
-    for it in 0..60 {
+    for it in 0..MAX_STATIC_NEWTON {
         let mut fb = SVector::<f64, 8>::zeros();
         let mut jf = SMatrix::<f64, 8, 8>::zeros();
         for b in 0..4 {
@@ -131,26 +134,34 @@ fn solve_static(
         let r = y - y_lin - g * fb;
         let jac = SMatrix::<f64, 8, 8>::identity() - g * jf;
         let mut dy = jac.lu().solve(&(-r)).ok_or(DynamicsError::Singular)?;
-        // Keep every journal inside 95% of its clearance.
+        // Converged on the full Newton step, wherever the journals sit inside ε < 1.
+        if dy.amax() < 1e-10 {
+            y += dy;
+            let x = x_lin + phi * fb;
+            return Ok((x, forces));
+        }
+        // Keep every journal inside its clearance: a step whose target lies beyond
+        // both 95 % of the clearance and half-way from the journal to the wall is
+        // halved until it does not (a guard on the way, never on the answer).
         let mut scale: f64 = 1.0;
         for b in 0..4 {
             let c = solvers[b].bearing().clearance;
-            let p = [
-                datum_b[2 * b] + y[2 * b] + dy[2 * b],
-                datum_b[2 * b + 1] + y[2 * b + 1] + dy[2 * b + 1],
-            ];
-            let e = p[0].hypot(p[1]) / c;
-            if e > 0.95 {
-                scale = scale.min(0.5);
+            let now = (datum_b[2 * b] + y[2 * b]).hypot(datum_b[2 * b + 1] + y[2 * b + 1]) / c;
+            let limit = 0.95f64.max(now + 0.5 * (1.0 - now));
+            for _ in 0..60 {
+                let p = [
+                    datum_b[2 * b] + y[2 * b] + scale * dy[2 * b],
+                    datum_b[2 * b + 1] + y[2 * b + 1] + scale * dy[2 * b + 1],
+                ];
+                if p[0].hypot(p[1]) / c <= limit {
+                    break;
+                }
+                scale *= 0.5;
             }
         }
         dy *= scale;
         y += dy;
-        if dy.amax() < 1e-10 && scale == 1.0 {
-            let x = x_lin + phi * fb;
-            return Ok((x, forces));
-        }
-        if it == 59 {
+        if it == MAX_STATIC_NEWTON - 1 {
             return Err(DynamicsError::StaticNotConverged { residual: dy.amax() });
         }
     }
@@ -303,6 +314,7 @@ pub fn static_start(model: &mut CaseModel) -> Result<StaticState, DynamicsError>
         eccentricities[b] = s.eccentricity_ratio;
         min_film[b] = s.min_film_thickness;
     }
+    check_film(model, &eccentricities, &min_film)?;
     Ok(StaticState {
         x,
         datum: datum_x,
@@ -316,4 +328,36 @@ pub fn static_start(model: &mut CaseModel) -> Result<StaticState, DynamicsError>
         centre_distance_change: lines[1][0] - lines[0][0],
         misalignment: [lines[1][2] - lines[0][2], lines[1][3] - lines[0][3]],
     })
+}
+
+/// Fails the case when a static minimum film thickness lies below its bearing's limit
+/// (`bearings.{pinion,gear}.min_film_thickness_um`, default `bearing::film_limit`),
+/// naming the bearing furthest below its limit.
+fn check_film(model: &CaseModel, eccentricities: &[f64; 4], min_film: &[f64; 4]) -> Result<(), DynamicsError> {
+    let mut worst: Option<(f64, DynamicsError)> = None;
+    for b in 0..4 {
+        let (side, bc) = if b < 2 {
+            ("pinion", &model.config.bearings.pinion)
+        } else {
+            ("gear", &model.config.bearings.gear)
+        };
+        let (limit_um, source_note) = match bc.min_film_thickness_um {
+            Some(h) => (h, "set in the config".to_string()),
+            None => (film_limit::default_min_film_um(), film_limit::default_limit_source()),
+        };
+        let h_um = min_film[b] * 1e6;
+        let ratio = h_um / limit_um;
+        if ratio < 1.0 && worst.as_ref().is_none_or(|(r, _)| ratio < *r) {
+            let e = DynamicsError::FilmTooThin {
+                bearing: model.bearings[b].name.clone(),
+                h_min_um: h_um,
+                limit_um,
+                key: format!("bearings.{side}.min_film_thickness_um"),
+                source_note,
+                eccentricity: eccentricities[b],
+            };
+            worst = Some((ratio, e));
+        }
+    }
+    worst.map_or(Ok(()), |(_, e)| Err(e))
 }

@@ -982,6 +982,7 @@ pub fn import_model(m: &Model, file_name: &str, format: &str, opts: &ImportOptio
             groove_width_deg: d[3].1,
             supply_pressure_bar: d[4].1,
             heat_to_oil_fraction: d[5].1,
+            min_film_thickness_um: None,
         });
         pos.sort_by(|a, b| a.0.total_cmp(&b.0));
         let lo = tidy(gear_position_mm - pos[0].0);
