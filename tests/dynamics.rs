@@ -162,15 +162,65 @@ fn reduction_is_converged() {
 
 #[test]
 fn a_failing_case_does_not_stop_the_batch() {
-    // At 2 rad/s the pinion bearings cannot carry 2.6 kN (Sommerfeld number ≈ 0.005):
-    // the case fails with a bearing reason while its neighbour runs to the end.
+    // At 2 rad/s the bearings carry their 2.0–2.8 kN only close to the wall (Sommerfeld
+    // number ≈ 0.005): the static equilibrium exists (ε ≈ 0.961–0.970, found by the
+    // solver), but its films are thinner than full-film lubrication allows. Limit: the
+    // film parameter Λ = h_min/√(Rq_j² + Rq_b²) ≥ 3 (Hamrock, Schmid & Jacobson,
+    // *Fundamentals of Machine Elements* § 8.8) with Rq = √(π/2) Ra, Ra 0.4 µm (ground
+    // journal) and 0.8 µm (bored bush): 3·√(π/2)·√(0.4² + 0.8²) = 3.363 µm (closed
+    // form, to 1e-9 µm). Thinnest film: B4 at ε = 0.9649 on c = 55 µm, h_min = 1.93 µm
+    // (57 % of the limit; B1 2.93 µm, B2 2.28 µm). So the case fails with the film as
+    // its reason, naming the key, while its neighbour runs to the end.
+    let limit = 3.0 * (0.5 * std::f64::consts::PI).sqrt() * (0.4f64 * 0.4 + 0.8 * 0.8).sqrt();
+    assert!((gearsweep::bearing::film_limit::default_min_film_um() - limit).abs() < 1e-9);
     let mut c = builtin(BuiltinRig::PaperSpur);
     c.simulation.mesh_periods = 4;
     c.simulation.output_periods = 2;
     let r = run(&c, &[2.0, 300.0]);
-    assert!(r[0].status.starts_with("failed:"), "{}", r[0].status);
+    let why = &r[0].status;
+    assert!(why.starts_with("failed:") && why.contains("film too thin"), "{why}");
+    assert!(why.contains("limit 3.36 µm") && why.contains("key bearings.gear.min_film_thickness_um"), "{why}");
+    assert!(why.contains("bearing `B4`") && why.contains("h_min = 1.9"), "{why}");
     assert_eq!(r[1].status, "ok");
     assert!(r[1].steps > 0);
+    // The equilibrium is the solver's answer, not its failure: with a 1 µm limit (a
+    // lapped journal in a honed bush) the same case runs, every film within the limits
+    // 1 µm < h_min = c(1 − ε) < 3.36 µm (c: 75 µm pinion, 55 µm gear; 1e-6 relative).
+    c.bearings.pinion.min_film_thickness_um = Some(1.0);
+    c.bearings.gear.min_film_thickness_um = Some(1.0);
+    let r = run(&c, &[2.0]).remove(0);
+    assert_eq!(r.status, "ok");
+    for (b, cl) in r.bearings.iter().zip([75.0, 75.0, 55.0, 55.0]) {
+        let h = b.min_film_thickness_um;
+        assert!(h > 1.0 && h < limit, "{}: {h} µm", b.name);
+        assert!((h / (cl * (1.0 - b.eccentricity_ratio)) - 1.0).abs() < 1e-6, "{}: {h} µm", b.name);
+    }
+}
+
+#[test]
+fn light_load_on_a_large_clearance_finds_its_equilibrium() {
+    // c0043 of configs/sweeps/lhs-envelope.json: 129 N·m at 106 rad/s, gear clearance
+    // 104 µm, oil at 72 °C. The first guess puts 622 N on B3 (ε ≈ 0.97 for it), where
+    // the film force turns fast with the journal angle and the 2-D Newton stalls
+    // (residual 0.50 at ε = 0.62 before the fix). The equilibrium exists with thick
+    // films (ε < 0.8, h_min > 20 µm): the case must run.
+    let mut c = builtin(BuiltinRig::PaperSpur);
+    c.simulation.mesh_periods = 4;
+    c.simulation.output_periods = 2;
+    c.operating.torque_n_m = 128.866922792;
+    c.bearings.gear.radial_clearance_um = 103.834143071;
+    c.bearings.pinion.radial_clearance_um = 134.182826794;
+    c.lubricant.supply_temperature_c = 71.5140932926;
+    c.shafts.bearing_spacing_mm = 507.68386296;
+    c.gears.misalignment.deviation_mrad = 0.278272983422;
+    c.gears.misalignment.inclination_mrad = -0.789177622144;
+    c.gears.pinion.pitch_errors.sinusoidal_peak_to_peak_um = Some(20.9741905269);
+    c.gears.gear.pitch_errors.sinusoidal_peak_to_peak_um = Some(21.0477069683);
+    let r = run(&c, &[105.698750698]).remove(0);
+    assert_eq!(r.status, "ok");
+    for b in &r.bearings {
+        assert!(b.eccentricity_ratio < 0.8 && b.min_film_thickness_um > 20.0, "{}: ε {}", b.name, b.eccentricity_ratio);
+    }
 }
 
 /// The paper spur case at 550 rad/s over 8 mesh periods (window: the last 4) with

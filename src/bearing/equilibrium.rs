@@ -371,10 +371,18 @@ pub fn at_eccentricity(
     solves += 1;
     let mut psi1 = psi0 - r0;
     let mut it = 0;
+    // The closest pair of visited angles with residuals of opposite sign.
+    let mut bracket: Option<(f64, f64, f64, f64)> = None;
     while it < 100 {
         it += 1;
         let (r1, s1) = eval(solver, psi1)?;
         solves += 1;
+        if r0 * r1 < 0.0
+            && (psi1 - psi0).abs() < 1.0
+            && bracket.is_none_or(|(a, _, b, _)| (psi1 - psi0).abs() < (b - a).abs())
+        {
+            bracket = Some((psi0, r0, psi1, r1));
+        }
         if r1.abs() < 1e-12 {
             let pos = [eccentricity * c * psi1.cos(), eccentricity * c * psi1.sin()];
             return Ok(finish(solver, pos, s1, omega, mu, it, solves));
@@ -395,6 +403,30 @@ pub fn at_eccentricity(
         psi1 += d;
     }
     let _ = s0;
+    // The secant circles where the force direction turns fast with the journal angle
+    // (near the wall, the pressure peak against the groove): bisect the bracket it saw.
+    if let Some((mut a, mut ra, mut b, _)) = bracket {
+        for _ in 0..200 {
+            let m = 0.5 * (a + b);
+            let (rm, sm) = eval(solver, m)?;
+            solves += 1;
+            it += 1;
+            if rm.abs() < 1e-12 {
+                let pos = [eccentricity * c * m.cos(), eccentricity * c * m.sin()];
+                return Ok(finish(solver, pos, sm, omega, mu, it, solves));
+            }
+            if (rm < 0.0) == (ra < 0.0) {
+                a = m;
+                ra = rm;
+            } else {
+                b = m;
+            }
+            if (b - a).abs() < 1e-15 {
+                r0 = rm;
+                break;
+            }
+        }
+    }
     Err(BearingError::EquilibriumNotFound {
         bearing: name,
         iterations: it,
