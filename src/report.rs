@@ -6,7 +6,8 @@
 //!
 //! A directory is read into a [`Report`] by its kind ([`Source`]): a sweep (manifest
 //! and `results.jsonl`) or a speed sweep (`results.jsonl` of `gearsweep run` records
-//! and `backend.json`). Calibration or optimisation directories plug in as another kind
+//! and `backend.json`), or a calibration (manifest, `candidates.jsonl`, `report.json`: the
+//! answer, its misfit per target and every candidate). Optimisation directories plug in as another kind
 //! that fills the same [`Report`].
 //!
 //! Opened with `#selftest`, the page checks itself (rows, a sort, a filter, no script
@@ -28,12 +29,16 @@ pub enum Source {
     Sweep,
     /// `gearsweep speed-sweep` (results.jsonl of run records + backend.json).
     SpeedSweep,
+    /// `gearsweep calibrate` (manifest.json, candidates.jsonl and report.json).
+    Calibration,
 }
 
 impl Source {
     /// The kind of `dir`, from the files it holds.
     pub fn detect(dir: &Path) -> Result<Source, SweepError> {
-        if dir.join(MANIFEST).is_file() {
+        if dir.join("candidates.jsonl").is_file() && dir.join("report.json").is_file() {
+            Ok(Source::Calibration)
+        } else if dir.join(MANIFEST).is_file() {
             Ok(Source::Sweep)
         } else if dir.join(RESULTS).is_file() && dir.join("backend.json").is_file() {
             Ok(Source::SpeedSweep)
@@ -147,6 +152,7 @@ pub fn read(dir: &Path) -> Result<Report, SweepError> {
     match Source::detect(dir)? {
         Source::Sweep => read_sweep(dir),
         Source::SpeedSweep => read_speed_sweep(dir),
+        Source::Calibration => read_calibration(dir),
     }
 }
 
@@ -281,6 +287,151 @@ fn read_speed_sweep(dir: &Path) -> Result<Report, SweepError> {
         figures: svgs(dir),
         input_names: vec!["speed_rad_s".into(), "torque_n_m".into(), "spacing_mm".into()],
         output_names: MAIN_OUTPUTS.iter().map(|s| s.to_string()).collect(),
+        rows,
+    })
+}
+
+/// A JSON file of `dir`, parsed.
+fn json_file(dir: &Path, name: &str) -> Result<Value, SweepError> {
+    let path = dir.join(name);
+    let text = std::fs::read_to_string(&path).map_err(|e| SweepError::io(&path, e))?;
+    serde_json::from_str(&text).map_err(|e| SweepError::dir(dir, format!("{name}: {e}")))
+}
+
+/// A number as the calibration's report writes it (`null`, a number, or "inf").
+fn short(v: &Value) -> String {
+    match v {
+        Value::Number(n) => {
+            let x = n.as_f64().unwrap_or(f64::NAN);
+            if x != 0.0 && (x.abs() >= 1e5 || x.abs() < 1e-3) {
+                format!("{x:.4e}")
+            } else {
+                format!("{:.6}", x).trim_end_matches('0').trim_end_matches('.').to_string()
+            }
+        }
+        Value::Null => "null".into(),
+        Value::Array(a) => a.iter().map(short).collect::<Vec<_>>().join(", "),
+        other => other.to_string(),
+    }
+}
+
+/// A calibration directory: the manifest's spec, the answer and its misfit per target
+/// (`report.json`), the convergence and run-up figures, and every evaluated candidate
+/// of `candidates.jsonl` (stage, generation, parameter values, misfit) as the table.
+fn read_calibration(dir: &Path) -> Result<Report, SweepError> {
+    let m = json_file(dir, MANIFEST)?;
+    let rep = json_file(dir, "report.json")?;
+    let spec = &m["spec"];
+    let params: Vec<String> = spec["parameters"]
+        .as_array()
+        .map(|a| a.iter().filter_map(|p| p["path"].as_str().map(String::from)).collect())
+        .unwrap_or_default();
+    let mut facts = vec![
+        (
+            "spec".to_string(),
+            format!(
+                "{} (hash {})",
+                spec["name"].as_str().unwrap_or("?"),
+                m["spec_hash"].as_str().unwrap_or("?")
+            ),
+        ),
+        (
+            "tool".into(),
+            format!("{} {}", m["tool"].as_str().unwrap_or("?"), m["version"].as_str().unwrap_or("?")),
+        ),
+        ("backend".into(), rep["backend"].as_str().unwrap_or("?").to_string()),
+        ("wall time".into(), format!("{:.1} s", num(&rep["wall_s"]))),
+        (
+            "candidates".into(),
+            format!(
+                "{} evaluated, {} dynamic cases run",
+                short(&rep["candidates_evaluated"]),
+                short(&rep["dynamic_cases_run"])
+            ),
+        ),
+        (
+            "misfit".into(),
+            format!(
+                "{} (weighted mean square of the residuals in tolerances)",
+                short(&rep["misfit_weighted_mean_square"])
+            ),
+        ),
+    ];
+    if let Some(d) = spec["description"].as_str().filter(|d| !d.is_empty()) {
+        facts.insert(1, ("description".into(), d.to_string()));
+    }
+    let mut warnings = Vec::new();
+    for p in rep["parameters"].as_array().into_iter().flatten() {
+        let path = p["path"].as_str().unwrap_or("?");
+        facts.push((
+            format!("answer {path}"),
+            format!(
+                "{} in [{}, {}]{}",
+                short(&p["value"]),
+                short(&p["min"]),
+                short(&p["max"]),
+                if p["at_bound"].as_bool() == Some(true) { " (at a bound)" } else { "" }
+            ),
+        ));
+        if let Some(w) = p["identifiability"]["warning"].as_str() {
+            warnings.push(w.to_string());
+        }
+    }
+    for t in rep["targets"].as_array().into_iter().flatten() {
+        let o = &t["outcome"];
+        let measured = if t["value"].is_null() { short(&t["values"]) } else { short(&t["value"]) };
+        facts.push((
+            format!("misfit {} at {}", t["target"].as_str().unwrap_or("?"), t["at"]),
+            format!(
+                "measured {measured} ± {}, simulated {}, residual {} tolerances ({})",
+                short(&t["tolerance"]),
+                short(&o["simulated"]),
+                short(&o["residuals"]),
+                if o["modal"].as_bool() == Some(true) { "modal" } else { "dynamic" }
+            ),
+        ));
+    }
+    let path = dir.join("candidates.jsonl");
+    let text = std::fs::read_to_string(&path).map_err(|e| SweepError::io(&path, e))?;
+    let mut rows = Vec::new();
+    for (k, line) in text.lines().filter(|l| !l.trim().is_empty()).enumerate() {
+        let Ok(c) = serde_json::from_str::<Value>(line) else {
+            // A torn last line of a killed run: resume drops it too.
+            warnings.push(format!("candidates.jsonl line {}: unreadable, left out", k + 1));
+            continue;
+        };
+        let d = &c["details"];
+        let misfit = num(&d["misfit"]);
+        let failure = d["failure"].as_str().map(String::from);
+        let values: Vec<f64> = d["values"]
+            .as_array()
+            .map(|a| a.iter().map(num).collect())
+            .unwrap_or_default();
+        rows.push(Row {
+            id: format!(
+                "{}-{}-{}",
+                c["stage"].as_str().unwrap_or("?"),
+                c["generation"].as_u64().unwrap_or(0),
+                c["index"].as_u64().unwrap_or(0)
+            ),
+            status: if failure.is_none() && misfit.is_finite() { "ok" } else { "failed" }.into(),
+            inputs: Vec::new(),
+            outputs: (0..params.len())
+                .map(|i| values.get(i).copied().unwrap_or(f64::NAN))
+                .chain([misfit])
+                .collect(),
+            note: failure.unwrap_or_default(),
+        });
+    }
+    Ok(Report {
+        title: format!("gearsweep calibrate `{}`", spec["name"].as_str().unwrap_or("?")),
+        facts,
+        warnings,
+        figures: svgs(dir),
+        // The parameters as output columns: candidates scatter, a heat map of them
+        // would suggest a grid that is not there.
+        input_names: Vec::new(),
+        output_names: params.into_iter().chain(["misfit".to_string()]).collect(),
         rows,
     })
 }

@@ -317,3 +317,198 @@ fn the_map_table_is_generated_and_stamped() {
         .collect();
     assert_eq!(rows.len(), 5, "{body}");
 }
+
+/// The inline `gearsweep …` code spans of the prose (outside fenced blocks; a span may
+/// wrap a line): their place (`file:line`) and text.
+fn inline_commands(path: &Path) -> Vec<(String, String)> {
+    let text = std::fs::read_to_string(path).unwrap();
+    let file = path.strip_prefix(ROOT).unwrap().display().to_string();
+    // Prose only, fenced blocks blanked (their lines kept for the numbering).
+    let mut prose = String::new();
+    let mut fenced = false;
+    for l in text.lines() {
+        if l.trim_start().starts_with("```") {
+            fenced = !fenced;
+        } else if !fenced {
+            prose.push_str(l);
+        }
+        prose.push('\n');
+    }
+    let mut out = Vec::new();
+    let mut rest = prose.as_str();
+    let mut offset = 0;
+    while let Some(a) = rest.find('`') {
+        let Some(b) = rest[a + 1..].find('`') else { break };
+        let span = &rest[a + 1..a + 1 + b];
+        if span.starts_with("gearsweep ") && !span.contains("\n\n") {
+            let line = prose[..offset + a].matches('\n').count() + 1;
+            out.push((format!("{file}:{line}"), span.split_whitespace().collect::<Vec<_>>().join(" ")));
+        }
+        offset += a + b + 2;
+        rest = &rest[a + b + 2..];
+    }
+    out
+}
+
+/// Inline commands not run, each with its reason (the text as the doc writes it).
+const INLINE_NOT_RUN: [(&str, &str); 2] = [
+    (
+        "gearsweep calibrate",
+        "the paper's calibration runs for minutes; tests/calibrate.rs runs the calibrate pipeline on a shortened spec, and the command's flags are checked here",
+    ),
+    (
+        "gearsweep calibrate configs/calibration/paper-spur.json",
+        "the paper's calibration runs for minutes; tests/calibrate.rs parses this spec and runs the pipeline shortened",
+    ),
+];
+
+/// Arguments that shorten an inline command of `cmd` (cases, periods, sizes) so that
+/// it runs in a second or two; the output folder goes to the scratch directory.
+fn shortening(cmd: &str, words: &[String]) -> Vec<String> {
+    let has = |f: &str| words.iter().any(|w| w == f);
+    let mut v: Vec<&str> = Vec::new();
+    match cmd {
+        "run" => v.extend(["--mesh-periods", "2"]),
+        "sweep" => {
+            v.extend(["--mesh-periods", "2", "--shard", "0/66"]);
+            if !has("--out") {
+                v.extend(["--out", "out"]);
+            }
+        }
+        "speed-sweep" => {
+            v.extend(["--mesh-periods", "2", "--from", "50", "--to", "60", "--step", "10", "--no-plots"]);
+            if !has("--out") {
+                v.extend(["--out", "out"]);
+            }
+        }
+        "bench" => v.extend(["--sizes", "1", "--min-time-s", "0.01"]),
+        _ => {}
+    }
+    v.into_iter().map(String::from).collect()
+}
+
+#[test]
+fn every_inline_command_of_the_prose_runs_or_says_why_not() {
+    // Each backticked `gearsweep …` in the prose of README.md and docs/*.md: a synopsis
+    // (placeholders such as DIR or SPEC, `[optional]` parts, alternatives `a|b`, `…`,
+    // or a bare command name) must name a command whose `--help` knows every flag it
+    // shows; a concrete command runs, shortened by `shortening` (2 mesh periods, one
+    // shard of 66, two speeds, one bench size), and must exit 0; or it is listed in
+    // INLINE_NOT_RUN with its reason.
+    let scratch = Path::new(env!("CARGO_TARGET_TMPDIR")).join("doc-run-inline");
+    let (mut ran, mut synopses, mut skipped) = (0, 0, 0);
+    for doc in docs() {
+        for (at, cmd) in inline_commands(&doc) {
+            let w: Vec<String> = cmd.split_whitespace().skip(1).map(String::from).collect();
+            let sub = w[0].clone();
+            if let Some((_, why)) = INLINE_NOT_RUN.iter().find(|(c, _)| *c == cmd) {
+                assert!(!why.is_empty());
+                skipped += 1;
+            }
+            let placeholder = |x: &String| {
+                x.chars().any(|c| "[]|…".contains(c))
+                    || (x.chars().next().is_some_and(|c| c.is_ascii_uppercase())
+                        && x.chars().filter(|c| c.is_ascii_alphabetic()).all(|c| c.is_ascii_uppercase()))
+                    || x.starts_with("FILE")
+            };
+            // A flag at the end that takes a value shows the flag, not a command line.
+            let dangling = w.last().is_some_and(|x| x.starts_with("--"))
+                && ["--history", "--out", "--spacing-mm"].contains(&w.last().unwrap().as_str());
+            let bare_needs_args = w.len() == 1 && ["bearing", "import", "merge", "export", "plot", "report", "rexs-export"].contains(&sub.as_str());
+            let (code, help, err) = gearsweep(&[&sub, "--help"]);
+            assert_eq!(code, 0, "{at}: `{cmd}`: no command `{sub}`: {err}");
+            for flag in w.iter().flat_map(|x| x.split(['[', ']', '|', '\\'])).filter(|f| f.starts_with("--")) {
+                assert!(help.contains(flag), "{at}: `{cmd}`: `gearsweep {sub}` has no {flag}");
+            }
+            if INLINE_NOT_RUN.iter().any(|(c, _)| *c == cmd) {
+                continue;
+            }
+            if w.iter().any(placeholder) || dangling || bare_needs_args {
+                synopses += 1;
+                continue;
+            }
+            let dir = scratch.join(at.replace(['/', ':'], "_"));
+            let _ = std::fs::remove_dir_all(&dir);
+            std::fs::create_dir_all(&dir).unwrap();
+            for s in ["configs", "tests"] {
+                std::os::unix::fs::symlink(Path::new(ROOT).join(s), dir.join(s)).unwrap();
+            }
+            let mut args = w.clone();
+            args.extend(shortening(&sub, &w));
+            let out = Command::new(env!("CARGO_BIN_EXE_gearsweep"))
+                .args(&args)
+                .current_dir(&dir)
+                .output()
+                .unwrap();
+            assert!(
+                out.status.success(),
+                "{at}: `gearsweep {}` exited {:?}:\n{}{}",
+                args.join(" "),
+                out.status.code(),
+                String::from_utf8_lossy(&out.stdout),
+                String::from_utf8_lossy(&out.stderr)
+            );
+            ran += 1;
+        }
+    }
+    assert!(ran >= 15 && synopses >= 15, "ran {ran}, synopses {synopses}");
+    eprintln!("inline doc commands: {ran} run, {synopses} synopses checked against --help, {skipped} not run (with reasons)");
+}
+
+#[test]
+fn the_bearing_stiffness_table_matches_the_binary() {
+    // docs/shaft-modes.md's table of the highest tooth critical speed below 1000 rad/s
+    // (640 → 320 mm) at three bearing stiffnesses: its two K̄_M rows (shaft-element and
+    // rigid-disk gear bodies, `shafts.gear_body`) against `gearsweep modes --json`;
+    // tolerance half a unit of the printed integer (0.5 rad/s) plus 1e-9.
+    let text = std::fs::read_to_string(Path::new(ROOT).join("docs/shaft-modes.md")).unwrap();
+    let scratch = Path::new(env!("CARGO_TARGET_TMPDIR")).join("doc-bearing-stiffness");
+    std::fs::create_dir_all(&scratch).unwrap();
+    let mut rigid: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(Path::new(ROOT).join("configs/paper-spur.json")).unwrap())
+            .unwrap();
+    rigid["shafts"]["gear_body"] = "rigid_disk".into();
+    let rigid_path = scratch.join("rigid-disk.json");
+    std::fs::write(&rigid_path, rigid.to_string()).unwrap();
+    let rows = [
+        ("| K̄_M (0.45 c_γα), shaft-element gear bodies |", "configs/paper-spur.json".to_string()),
+        ("| K̄_M, rigid-disk gear bodies |", rigid_path.display().to_string()),
+    ];
+    for (label, cfg) in rows {
+        let row = text
+            .lines()
+            .find(|l| l.starts_with(label))
+            .unwrap_or_else(|| panic!("docs/shaft-modes.md: no row {label}"));
+        let cells: Vec<&str> = row.trim_matches('|').split('|').skip(1).map(str::trim).collect();
+        assert_eq!(cells.len(), 3, "{row}");
+        for (cell, k) in cells.iter().zip(["1e8", "1e9", "1e10"]) {
+            let doc: Vec<f64> = cell.split('→').map(|x| x.trim().parse().unwrap()).collect();
+            for (d, s) in doc.iter().zip(["640", "320"]) {
+                let (code, out, err) = gearsweep(&[
+                    "modes",
+                    &cfg,
+                    "--bearing-stiffness-n-per-m",
+                    k,
+                    "--spacing-mm",
+                    s,
+                    "--count",
+                    "120",
+                    "--json",
+                ]);
+                assert_eq!(code, 0, "{err}");
+                let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+                let top = v["tooth_critical_speeds_rad_s"]
+                    .as_array()
+                    .unwrap()
+                    .iter()
+                    .map(|x| x.as_f64().unwrap())
+                    .filter(|x| *x < 1000.0)
+                    .fold(f64::NAN, f64::max);
+                assert!(
+                    (d - top).abs() <= 0.5 + 1e-9,
+                    "docs/shaft-modes.md {label} {k} N/m at {s} mm: doc {d}, binary {top}"
+                );
+            }
+        }
+    }
+}

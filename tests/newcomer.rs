@@ -295,7 +295,7 @@ fn plausibility_rules_each_warn_and_err() {
     assert!(base.validate().is_ok());
     assert_eq!(base.plausibility_warnings(), Vec::<String>::new());
     type Edit = fn(&mut gearsweep::config::RigConfig, f64);
-    let cases: [(&str, Edit, f64, f64); 5] = [
+    let cases: [(&str, Edit, f64, f64); 8] = [
         // c/R = c / 35 mm: 0.2 ‰ warns (< 0.3 ‰), 0.05 ‰ is an error (< 0.1 ‰).
         (
             "bearings.pinion.radial_clearance_um",
@@ -330,6 +330,32 @@ fn plausibility_rules_each_warn_and_err() {
             10.0,
             -30.0,
         ),
+        // b/m_n = b / 4 mm: 5 (20 mm) warns (< 6), 0.5 (2 mm, a width in cm) is an error.
+        // The gauges move to the face centre (±15 mm does not fit a narrow face).
+        (
+            "gears.pinion.face_width_mm",
+            |c, v| {
+                c.gears.pinion.face_width_mm = v;
+                c.gears.gauges.iter_mut().for_each(|g| g.position_mm = 0.0);
+            },
+            20.0,
+            2.0,
+        ),
+        // b/m_n = 44 (176 mm on the gear) warns (> 40), 160 (640 mm) is an error (> 150).
+        (
+            "gears.gear.face_width_mm",
+            |c, v| c.gears.gear.face_width_mm = v,
+            176.0,
+            640.0,
+        ),
+        // F_t/(b m_n) = 2T/(d₂ b m_n), d₂ = 628 mm, b = 40 mm, m_n = 4 mm: 6 500 N·m is
+        // 129 MPa (warns, > 125); 1 540 000 (N·mm for N·m) is 30 650 MPa (error, > 600).
+        (
+            "operating.torque_n_m",
+            |c, v| c.operating.torque_n_m = v,
+            6500.0,
+            1.54e6,
+        ),
     ];
     for (key, edit, warn, bad) in cases {
         let mut c = base.clone();
@@ -350,6 +376,27 @@ fn plausibility_rules_each_warn_and_err() {
     c.operating.speed_rad_s = 700.0;
     let rw1 = c.gears.centre_distance_mm * 1e-3 * 26.0 / (26.0 + 157.0);
     assert!((plausibility::pitch_line_velocity_m_s(&c) - 700.0 * rw1).abs() < 1e-9);
+    // Module (ISO 54: 1–50 mm typical; 0.05–100 mm physical): 0.8 mm warns (the rest
+    // of the geometry no longer fits it, so only the warning is asked for), 0.004
+    // (metres) is an error naming the module before any diameter it breaks.
+    let mut c = base.clone();
+    c.gears.normal_module_mm = 0.8;
+    let w = c.plausibility_warnings();
+    assert!(w.iter().any(|w| w.starts_with("gears.normal_module_mm = 0.8")), "{w:?}");
+    c.gears.normal_module_mm = 0.004;
+    assert_eq!(c.validate().unwrap_err().key(), "gears.normal_module_mm");
+    // The nominal tooth stress of the paper spur pair at 1540 N·m, by hand:
+    // F_t = 2·1540/0.628 = 4904.5 N over b m_n = 40·4 mm² → 30.65 MPa (1e-9 relative).
+    let ft = 2.0 * 1540.0 / (4.0 * 157.0 * 1e-3);
+    assert!((plausibility::nominal_tooth_stress_mpa(&base) / (ft / 160.0) - 1.0).abs() < 1e-9);
+    // The minimum-film limit of the static start lies in (0, c): at or above the
+    // clearance no equilibrium could pass it.
+    let mut c = base.clone();
+    c.bearings.gear.min_film_thickness_um = Some(c.bearings.gear.radial_clearance_um);
+    let e = c.validate().unwrap_err();
+    assert_eq!(e.key(), "bearings.gear.min_film_thickness_um", "{e}");
+    c.bearings.gear.min_film_thickness_um = Some(2.0);
+    assert!(c.validate().is_ok());
 }
 
 #[test]

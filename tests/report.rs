@@ -146,3 +146,74 @@ fn a_speed_sweep_directory_has_a_report_too() {
     assert_eq!(code, 2);
     assert!(err.contains("is not a sweep or speed-sweep directory"), "{err}");
 }
+
+#[test]
+fn a_calibration_directory_has_a_report_too() {
+    // A tiny calibration (one parameter, the top critical speed over three short
+    // run-ups): the page shows the manifest-like header, the misfit per target of
+    // report.json, the convergence and run-up figures inline and one row per evaluated
+    // candidate of candidates.jsonl, and passes its browser self-test.
+    let d = scratch("calibration");
+    let spec = serde_json::json!({
+        "name": "report-calibration",
+        "description": "report page test: motor inertia from one short run-up",
+        "base": {"builtin": "paper_spur"},
+        "set": {"simulation.mesh_periods": 4, "simulation.output_periods": 2},
+        "parameters": [
+            {"path": "shafts.pinion.coupling.machine_inertia_kg_m2", "min": 0.1, "max": 5.0, "scale": "log"}
+        ],
+        "targets": [
+            {"target": "top_critical_speed_rad_s", "at": {"spacing_mm": 640, "torque_n_m": 1540, "speeds_rad_s": [300, 400, 50]},
+             "window_rad_s": [300, 400], "value": 350, "tolerance": 50}
+        ],
+        "search": {"seed": 1, "modal": {"population": 4, "generations": 1}, "dynamic": {"population": 2, "generations": 0}}
+    });
+    std::fs::create_dir_all(&d).unwrap();
+    let p = d.join("spec.json");
+    std::fs::write(&p, spec.to_string()).unwrap();
+    let out = d.join("out");
+    let (code, _, err) = gearsweep(&["calibrate", p.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"]);
+    assert_eq!(code, 0, "{err}");
+    let (code, _, err) = gearsweep(&["report", out.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    let page = out.join("report.html");
+    let html = std::fs::read_to_string(&page).unwrap();
+    let candidates = std::fs::read_to_string(out.join("candidates.jsonl")).unwrap().lines().count();
+    assert!(candidates >= 4);
+    assert_eq!(html.matches("<tr id=\"case-").count(), candidates, "one row per candidate");
+    assert!(html.contains("gearsweep calibrate `report-calibration`"));
+    assert!(html.contains("misfit top_critical_speed_rad_s at"), "the misfit per target");
+    assert!(html.contains("answer shafts.pinion.coupling.machine_inertia_kg_m2"));
+    for fig in ["convergence.svg", "runups.svg"] {
+        assert!(html.contains(&format!("<figcaption>{fig}</figcaption>")), "{fig} inline");
+    }
+    for bad in ["src=\"http", "href=\"http", "<link", "@import", "url(http"] {
+        assert!(!html.contains(bad), "the page loads `{bad}…`");
+    }
+    let Some(browser) = chromium() else {
+        assert!(
+            std::env::var_os("GEARSWEEP_ALLOW_NO_BROWSER").is_some(),
+            "no chromium: scripts/test.sh installs the Debian package `chromium`; set GEARSWEEP_ALLOW_NO_BROWSER=1 to skip"
+        );
+        return;
+    };
+    let url = format!("file://{}#selftest", page.canonicalize().unwrap().display());
+    let out = Command::new(browser)
+        .args(["--headless", "--no-sandbox", "--disable-gpu", "--enable-logging=stderr", "--virtual-time-budget=5000", "--dump-dom"])
+        .arg(&url)
+        .output()
+        .unwrap();
+    let dom = String::from_utf8_lossy(&out.stdout);
+    let log = String::from_utf8_lossy(&out.stderr);
+    assert!(dom.contains("SELFTEST PASS"), "{dom}\n{log}");
+    assert!(dom.contains(&format!("rows {candidates} of {candidates}")), "{dom}");
+    assert!(!log.contains("Uncaught"), "console errors:\n{log}");
+    let shot = d.join("report.png");
+    let _ = Command::new(browser)
+        .args(["--headless", "--no-sandbox", "--disable-gpu", "--hide-scrollbars", "--window-size=1200,1400"])
+        .arg(format!("--screenshot={}", shot.display()))
+        .arg(url.trim_end_matches("#selftest"))
+        .output()
+        .unwrap();
+    assert!(shot.metadata().is_ok_and(|m| m.len() > 10_000), "no screenshot");
+}

@@ -371,9 +371,12 @@ fn dry_run(
     for w in advance_warnings(sweep, &cases) {
         println!("  {w}");
     }
-    // Calibration: a few cases spread over the list (mid-strata, so that a grid's fast
-    // axis — often the speed — is not sampled at its first value only).
-    let k = n.min(cores.max(2));
+    // Calibration: one batch of the sweep's own size (the cases of a batch advance in
+    // lockstep, one parallel Newton update per iteration: a smaller batch than the
+    // sweep's leaves cores waiting at every iteration and overestimates), its cases
+    // spread over the list (mid-strata, so that a grid's fast axis — often the speed —
+    // is not sampled at its first value only).
+    let k = n.min(batch.max(2));
     let picks: Vec<usize> = (0..k).map(|i| (2 * i + 1) * n / (2 * k)).collect();
     let mut cfgs = Vec::new();
     for &i in &picks {
@@ -386,6 +389,8 @@ fn dry_run(
         return Ok(());
     }
     let periods_full = sweep.base_config().simulation.mesh_periods as f64;
+    // The output window keeps its share of the run (its per-period cost differs).
+    let share = sweep.base_config().simulation.output_periods as f64 / periods_full.max(1.0);
     let mut times = Vec::new();
     // The first pass is a warm-up, not timed: it fills the per-process caches (the
     // generated tooth profiles) that every later case of the sweep finds filled.
@@ -398,13 +403,16 @@ fn dry_run(
             .map(|c| {
                 let mut c = c.clone();
                 c.simulation.mesh_periods = p;
-                c.simulation.output_periods = 1;
+                c.simulation.output_periods = ((share * p as f64).round() as usize).clamp(1, p);
                 CaseSpec { config: c }
             })
             .collect();
         let mut b = make_backend(backend)?;
         let t = Instant::now();
         let _ = run_batch(&specs, b.as_mut(), &RunOptions::default());
+        if std::env::var_os("GEARSWEEP_DRY_RUN_TRACE").is_some() {
+            eprintln!("dry run: pass {pass}, {} cases at {p} periods: {:.3} s", specs.len(), t.elapsed().as_secs_f64());
+        }
         if pass > 0 {
             times.push(t.elapsed().as_secs_f64());
         }

@@ -75,14 +75,67 @@ pub const SUPPLY_TEMPERATURE: Rule = Rule {
     typical: [20.0, 90.0],
 };
 
+/// Normal module m_n (mm). ISO 54:1996 lists the preferred modules of general and heavy
+/// engineering from 1 to 50 mm (typical); fine-pitch modules go down to 0.05 mm (DIN 780
+/// part 1, instrument gears) and no cut gear has a module above 100 mm (physical): a
+/// module of 0.004 is metres, one of 4000 micrometres.
+pub const MODULE: Rule = Rule {
+    key: "gears.normal_module_mm",
+    quantity: "normal module",
+    unit: "mm",
+    physical: [0.05, 100.0],
+    typical: [1.0, 50.0],
+};
+
+/// Face width in normal modules b/m_n (–). Design practice for industrial gears puts
+/// b/m_n ≈ 6–40 (Niemann & Winter, *Maschinenelemente* II, § 21.5: b/m up to ≈ 40 for
+/// precise, rigidly supported gears, ≈ 6–10 for rough ones; ISO 6336-1's face load
+/// factor K_Hβ is made for b/d₁ ≲ 1.5–2); a face narrower than one module is no tooth
+/// (a width in cm or m), one of more than 150 modules a roller, not a gear.
+pub const FACE_WIDTH_IN_MODULES: Rule = Rule {
+    key: "gears.{b}.face_width_mm",
+    quantity: "face width / normal module",
+    unit: "-",
+    physical: [1.0, 150.0],
+    typical: [6.0, 40.0],
+};
+
+/// Nominal tooth stress F_t/(b m_n) (MPa) of the brake torque: F_t = 2T/d₂ on the gear's
+/// reference diameter d₂ = m_n z₂/cos β, b the common (smaller) face width. The ISO
+/// 6336-3 root stress is σ_F0 = F_t/(b m_n)·Y_F Y_S Y_β with Y_F Y_S ≈ 4–4.5 for these
+/// teeth; ISO 6336-5 gives nominal stress numbers σ_Flim up to ≈ 500 MPa (case-hardened,
+/// ME), so 125 MPa nominal (≈ 500–560 MPa at the root) is the fatigue limit of the best
+/// gear steels (typical); 600 MPa nominal (≈ 2.4–2.7 GPa at the root) is beyond the
+/// static strength of any of them (σ_FE·Y_NT,static ≤ 1000·2.5 MPa): a torque in N·mm
+/// or kN·m instead of N·m (physical).
+pub const NOMINAL_TOOTH_STRESS: Rule = Rule {
+    key: "operating.torque_n_m",
+    quantity: "nominal tooth stress F_t/(b m_n)",
+    unit: "MPa",
+    physical: [0.0, 600.0],
+    typical: [0.0, 125.0],
+};
+
 /// All rules, for the schema.
-pub const RULES: [Rule; 5] = [
+pub const RULES: [Rule; 8] = [
     CLEARANCE_RATIO,
     LENGTH_RATIO,
     SPACING_IN_BEARING_LENGTHS,
     PITCH_LINE_VELOCITY,
     SUPPLY_TEMPERATURE,
+    MODULE,
+    FACE_WIDTH_IN_MODULES,
+    NOMINAL_TOOTH_STRESS,
 ];
+
+/// Nominal tooth stress F_t/(b m_n) (MPa) of the brake torque (see [`NOMINAL_TOOTH_STRESS`]).
+pub fn nominal_tooth_stress_mpa(cfg: &RigConfig) -> f64 {
+    let g = &cfg.gears;
+    let d2_mm = g.normal_module_mm * g.gear.teeth as f64 / g.helix_angle_deg.to_radians().cos();
+    let ft_n = 2.0 * cfg.operating.torque_n_m.abs() / (d2_mm * 1e-3);
+    let b_mm = g.pinion.face_width_mm.min(g.gear.face_width_mm);
+    ft_n / (b_mm * g.normal_module_mm)
+}
 
 /// One checked value: the key it is reported on, its value, and the derived quantity.
 struct Check {
@@ -133,6 +186,27 @@ fn checks(cfg: &RigConfig) -> Vec<Check> {
         value: cfg.operating.speed_rad_s,
         quantity: pitch_line_velocity_m_s(cfg),
     });
+    let g = &cfg.gears;
+    out.push(Check {
+        rule: MODULE,
+        key: "gears.normal_module_mm".into(),
+        value: g.normal_module_mm,
+        quantity: g.normal_module_mm,
+    });
+    for (b, gc) in [("pinion", &g.pinion), ("gear", &g.gear)] {
+        out.push(Check {
+            rule: FACE_WIDTH_IN_MODULES,
+            key: format!("gears.{b}.face_width_mm"),
+            value: gc.face_width_mm,
+            quantity: gc.face_width_mm / g.normal_module_mm,
+        });
+    }
+    out.push(Check {
+        rule: NOMINAL_TOOTH_STRESS,
+        key: "operating.torque_n_m".into(),
+        value: cfg.operating.torque_n_m,
+        quantity: nominal_tooth_stress_mpa(cfg),
+    });
     out.push(Check {
         rule: SUPPLY_TEMPERATURE,
         key: "lubricant.supply_temperature_c".into(),
@@ -144,7 +218,7 @@ fn checks(cfg: &RigConfig) -> Vec<Check> {
 
 fn describe(c: &Check, range: [f64; 2], what: &str) -> String {
     let r = &c.rule;
-    let q = if c.rule.quantity == "oil supply temperature" {
+    let q = if c.rule.quantity == "oil supply temperature" || c.rule.quantity == "normal module" {
         String::new()
     } else {
         format!(" gives a {} of {:.3} {}", r.quantity, c.quantity, r.unit)
@@ -172,6 +246,21 @@ pub fn check_physical(cfg: &RigConfig) -> Result<(), ConfigError> {
                 ),
             ));
         }
+    }
+    Ok(())
+}
+
+/// The module's physical range alone (called by [`RigConfig::validate`] before the
+/// gear geometry, whose diameters a module in the wrong unit breaks first).
+pub fn check_physical_module(cfg: &RigConfig) -> Result<(), ConfigError> {
+    let m = cfg.gears.normal_module_mm;
+    let [lo, hi] = MODULE.physical;
+    if !(m >= lo && m <= hi) {
+        return Err(ConfigError::invalid(
+            MODULE.key,
+            m,
+            format!("outside the physical range [{lo}, {hi}] mm (wrong unit?)"),
+        ));
     }
     Ok(())
 }

@@ -174,6 +174,8 @@ impl RigConfig {
     pub fn validate(&self) -> Result<(), ConfigError> {
         let g = &self.gears;
         positive("gears.normal_module_mm", g.normal_module_mm)?;
+        // A module in the wrong unit breaks every diameter: say so before them.
+        super::plausibility::check_physical_module(self)?;
         within(
             "gears.normal_pressure_angle_deg",
             g.normal_pressure_angle_deg,
