@@ -8,8 +8,8 @@
 
 use super::model::CaseModel;
 use super::DynamicsError;
-use crate::bearing::{static_equilibrium, thermal_equilibrium, Bearing, EquilibriumOptions, ReynoldsSolver};
 use crate::bearing::{film_limit, Method, ThermalOptions, DEFAULT_NODES};
+use crate::bearing::{static_equilibrium, thermal_equilibrium, Bearing, EquilibriumOptions, ReynoldsSolver};
 use crate::gear::MeshModel;
 use nalgebra::{DMatrix, DVector, SMatrix, SVector};
 
