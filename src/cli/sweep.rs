@@ -374,10 +374,19 @@ fn dry_run(
     // Calibration: one batch of the sweep's own size (the cases of a batch advance in
     // lockstep, one parallel Newton update per iteration: a smaller batch than the
     // sweep's leaves cores waiting at every iteration and overestimates), its cases
-    // spread over the list (mid-strata, so that a grid's fast axis — often the speed —
-    // is not sampled at its first value only).
+    // spread evenly over the list from its first case to its last (a grid's fast axis —
+    // often the speed — then contributes both ends of its range, which cost more per
+    // case than its middle, and not its first value only).
     let k = n.min(batch.max(2));
-    let picks: Vec<usize> = (0..k).map(|i| (2 * i + 1) * n / (2 * k)).collect();
+    let picks: Vec<usize> = (0..k)
+        .map(|i| {
+            if k > 1 {
+                (i * (n - 1) + (k - 1) / 2) / (k - 1)
+            } else {
+                n / 2
+            }
+        })
+        .collect();
     let mut cfgs = Vec::new();
     for &i in &picks {
         if let Ok(c) = sweep.config_of(&cases[i]) {
