@@ -225,7 +225,8 @@ fn hand_edited_results_are_refused_by_resume_and_merge_with_the_line_number() {
 #[test]
 fn failing_panicking_and_slow_cases_are_recorded_with_the_reason_and_the_sweep_goes_on() {
     let d = tmp("bad-cases");
-    // Extreme but valid inputs: no lift at 0.01 rad/s, 10⁷ N·m, a 4 µm clearance
+    // Extreme but valid inputs: no lift at 0.01 rad/s, 3·10⁴ N·m (a nominal tooth
+    // stress F_t/(b m_n) of 597 MPa, just inside the physical range), a 4 µm clearance
     // (c/R = 0.11 ‰, just inside the physical range of src/config/plausibility.rs:
     // thermal runaway), 3800 rad/s (a pitch-line velocity of 198 m/s, just inside the
     // physical range); and one case 2000× longer than the others.
@@ -237,7 +238,7 @@ fn failing_panicking_and_slow_cases_are_recorded_with_the_reason_and_the_sweep_g
             json!({"type": "cases", "cases": [
                 {"operating.speed_rad_s": 300},
                 {"operating.speed_rad_s": 0.01},
-                {"operating.torque_n_m": 1e7},
+                {"operating.torque_n_m": 3e4},
                 {"bearings.pinion.radial_clearance_um": 4},
                 {"operating.speed_rad_s": 400},
                 {"operating.speed_rad_s": 3800},
