@@ -290,6 +290,10 @@ fn bearing(key: &str, b: &JournalBearingConfig, shaft: &ShaftConfig, at_mm: &[f6
     within(&k("groove_width_deg"), b.groove_width_deg, 0.0, 90.0, false)?;
     non_negative(&k("supply_pressure_bar"), b.supply_pressure_bar)?;
     within(&k("heat_to_oil_fraction"), b.heat_to_oil_fraction, 0.0, 1.0, false)?;
+    if let Some(h) = b.min_film_thickness_um {
+        // A limit at or above the clearance rejects every equilibrium (ε ≥ 0).
+        within(&k("min_film_thickness_um"), h, 0.0, b.radial_clearance_um, true)?;
+    }
     // A clearance ratio c/R beyond 1/100 is not a journal bearing any more.
     let ratio = b.radial_clearance_um * 1e-3 / (0.5 * b.diameter_mm);
     if ratio > 0.01 {
@@ -317,6 +321,8 @@ impl RigConfig {
     pub fn validate(&self) -> Result<(), ConfigError> {
         let g = &self.gears;
         positive("gears.normal_module_mm", g.normal_module_mm)?;
+        // A module in the wrong unit breaks every diameter: say so before them.
+        super::plausibility::check_physical_module(self)?;
         within(
             "gears.normal_pressure_angle_deg",
             g.normal_pressure_angle_deg,

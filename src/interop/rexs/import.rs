@@ -1217,6 +1217,7 @@ pub fn import_model(m: &Model, file_name: &str, format: &str, opts: &ImportOptio
                 groove_width_deg: d[3].1,
                 supply_pressure_bar: d[4].1,
                 heat_to_oil_fraction: d[5].1,
+                min_film_thickness_um: None,
             }));
         } else {
             journals.push(None);
