@@ -18,6 +18,7 @@ pub mod gear;
 pub mod gpu;
 pub mod interop;
 pub mod kernels;
+pub mod optimize;
 pub mod plot;
 pub mod report;
 pub mod run_up;

@@ -13,6 +13,7 @@ mod import;
 mod merge;
 mod mesh;
 mod modes;
+mod optimize;
 mod plot;
 mod report;
 mod rexs_export;
@@ -68,6 +69,9 @@ enum Command {
     Bench(bench::Args),
     /// Identify a rig's unknowns from measured run-ups / resonances (docs/calibration.md).
     Calibrate(calibrate::Args),
+    /// Design optimisation (tip relief, crowning, bearing layout, …) against the static or
+    /// dynamic response, one lockstep batch per generation (docs/optimize.md).
+    Optimize(optimize::Args),
     /// JSON Schema of a rig config (or, with --sweep-spec, of a sweep spec), for editors.
     Schema(schema::Args),
 }
@@ -82,6 +86,7 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
         Command::Run(a) => run::run(a),
         Command::Schema(a) => schema::run(a),
         Command::Calibrate(a) => calibrate::run(a),
+        Command::Optimize(a) => optimize::run(a),
         Command::SpeedSweep(a) => speed_sweep::run(a),
         Command::Import(a) => import::run(a),
         Command::RexsExport(a) => rexs_export::run(a),

@@ -1,4 +1,4 @@
-//! `gearsweep schema [--sweep-spec | --calibration-spec]`: the JSON Schema of a rig config (or of a sweep
+//! `gearsweep schema [--sweep-spec | --calibration-spec | --optimize-spec]`: the JSON Schema of a rig config (or of a sweep
 //! spec), generated from the types the parser uses, with their doc comments as
 //! descriptions — for editors that validate and complete JSON as it is written.
 
@@ -14,11 +14,16 @@ pub struct Args {
     /// The schema of a calibration spec (`configs/calibration/*.json`).
     #[arg(long, conflicts_with = "sweep_spec")]
     calibration_spec: bool,
+    /// The schema of an optimisation spec (`configs/optimize/*.json`).
+    #[arg(long, conflicts_with_all = ["sweep_spec", "calibration_spec"])]
+    optimize_spec: bool,
 }
 
 /// Prints the schema as pretty JSON on stdout.
 pub fn run(a: Args) -> Result<ExitCode> {
-    if a.calibration_spec {
+    if a.optimize_spec {
+        super::print_json(&schemars::schema_for!(gearsweep::optimize::OptimizeSpec))?;
+    } else if a.calibration_spec {
         super::print_json(&schemars::schema_for!(gearsweep::calibrate::CalibrationSpec))?;
     } else if a.sweep_spec {
         super::print_json(&schemars::schema_for!(gearsweep::sweep::spec::SweepSpec))?;

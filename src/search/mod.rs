@@ -14,8 +14,10 @@
 //! beside our 0.35); DE/rand/1/bin is some thirty lines.
 
 pub mod log;
+pub mod nsga2;
 
 pub use log::{CandidateLog, LoggedCandidate};
+pub use nsga2::{Nsga2, Nsga2Settings};
 
 /// One design variable. Continuous variables map [0, 1] linearly or logarithmically onto
 /// their bounds; integer and choice variables round.
@@ -105,11 +107,27 @@ impl Space {
 /// candidate with `violation` > 0 breaks a constraint (or failed: `f64::INFINITY`).
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Evaluation {
-    /// Objectives (minimised). The optimiser here ranks by the first; issue 13's
-    /// multi-objective optimisers rank the vector.
+    /// Objectives (minimised). Differential evolution ranks by the first; NSGA-II
+    /// ([`nsga2`]) ranks the vector. A non-finite value is written as JSON `null` and
+    /// read back as +∞ (so a logged failed candidate resumes as failed).
+    #[serde(deserialize_with = "nulls_are_infinite")]
     pub objectives: Vec<f64>,
-    /// Sum of constraint violations (0 = feasible).
+    /// Sum of constraint violations (0 = feasible); `null` in JSON reads as +∞.
+    #[serde(deserialize_with = "null_is_infinite")]
     pub violation: f64,
+}
+
+fn null_is_infinite<'de, D: serde::Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+    use serde::Deserialize;
+    Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::INFINITY))
+}
+
+fn nulls_are_infinite<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Vec<f64>, D::Error> {
+    use serde::Deserialize;
+    Ok(Vec::<Option<f64>>::deserialize(d)?
+        .into_iter()
+        .map(|x| x.unwrap_or(f64::INFINITY))
+        .collect())
 }
 
 impl Evaluation {
@@ -385,6 +403,15 @@ mod tests {
         let (u, f) = run();
         assert!(f < 1e-6, "f = {f}, u = {u:?}");
         assert_eq!(run().0, u);
+    }
+
+    #[test]
+    fn failed_evaluations_read_back_from_json() {
+        // serde_json writes ±∞ as null: a logged failed candidate must parse again.
+        let e = Evaluation::failed();
+        let text = serde_json::to_string(&e).unwrap();
+        assert_eq!(text, r#"{"objectives":[null],"violation":null}"#);
+        assert_eq!(serde_json::from_str::<Evaluation>(&text).unwrap(), e);
     }
 
     #[test]

@@ -28,6 +28,7 @@ pub struct Progress {
     kind: Kind,
     total: usize,
     start: Instant,
+    note: String,
 }
 
 #[derive(Debug)]
@@ -65,7 +66,14 @@ impl Progress {
             kind,
             total: 0,
             start: Instant::now(),
+            note: String::new(),
         }
+    }
+
+    /// A note shown with the counts from the next update on (e.g. an optimisation's
+    /// current best).
+    pub fn set_note(&mut self, note: String) {
+        self.note = note;
     }
 
     /// A sweep of `todo` cases to run starts (`skipped` were already done).
@@ -95,12 +103,21 @@ impl Progress {
         match &mut self.kind {
             Kind::Bar(b) => {
                 b.set_position(done as u64);
-                b.set_message(format!("{failed} failed"));
+                b.set_message(if self.note.is_empty() {
+                    format!("{failed} failed")
+                } else {
+                    format!("{failed} failed, {}", self.note)
+                });
             }
             Kind::Plain { interval, last } => {
                 if last.elapsed() >= *interval {
                     *last = Instant::now();
-                    eprintln!("{}", line(done, self.total, failed, self.start.elapsed()));
+                    let mut l = line(done, self.total, failed, self.start.elapsed());
+                    if !self.note.is_empty() {
+                        l.push_str(", ");
+                        l.push_str(&self.note);
+                    }
+                    eprintln!("{l}");
                 }
             }
             Kind::Quiet => {}

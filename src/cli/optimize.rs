@@ -1,0 +1,130 @@
+//! `gearsweep optimize SPEC [--out DIR] [--resume] [--backend cpu|gpu|auto] [--dry-run]
+//! [--quiet] [--no-plots]`: design optimisation on the batch engine (docs/optimize.md).
+//! Exit codes as `sweep`: 0 done, 1 done without a feasible design, 2 bad input or I/O.
+
+use anyhow::{Context, Result};
+use gearsweep::optimize::{self, objective_names, OptimizeOptions, Optimization};
+use gearsweep::sweep::progress::{Progress, ProgressMode};
+use gearsweep::sweep::BackendChoice;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Duration;
+
+/// Arguments of `gearsweep optimize`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Optimisation spec (JSON; `gearsweep schema --optimize-spec`).
+    spec: PathBuf,
+    /// Result folder (default gearsweep-out/optimize/NAME).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Continue the optimisation in --out (candidates already in candidates.jsonl are not rerun).
+    #[arg(long)]
+    resume: bool,
+    /// Backend of the dynamic runs: cpu, gpu or auto.
+    #[arg(long, default_value = "auto")]
+    backend: String,
+    /// Check the spec and print the plan (variables, operating points, cases per
+    /// generation, budget) without evaluating anything.
+    #[arg(long)]
+    dry_run: bool,
+    /// No progress output.
+    #[arg(long)]
+    quiet: bool,
+    /// Seconds between plain progress lines when stderr is not a terminal.
+    #[arg(long, default_value_t = 10.0)]
+    progress_interval_s: f64,
+    /// No figures.
+    #[arg(long)]
+    no_plots: bool,
+}
+
+/// Runs `gearsweep optimize`.
+pub fn run(a: Args) -> Result<ExitCode> {
+    let backend: BackendChoice = a.backend.parse()?;
+    let opt = Optimization::load(&a.spec).with_context(|| format!("optimisation spec {}", a.spec.display()))?;
+    let dir = a.out.clone().unwrap_or_else(|| optimize::default_dir(&opt));
+    let s = &opt.spec.search;
+    let per_candidate = opt.torques.len() * opt.speeds.len();
+    let budget = s.max_evaluations.unwrap_or(usize::MAX).min(s.generations * s.population);
+    if a.dry_run || !a.quiet {
+        eprintln!(
+            "optimize `{}` (spec {}): {} variables, {} objective(s) [{}], {} constraint(s); {} torque(s) × {} speed(s) = {} dynamic cases per candidate; {} per generation of {}; at most {} candidates ({} generations{}) into {}",
+            opt.spec.name,
+            opt.hash,
+            opt.space.dim(),
+            opt.spec.objectives.len(),
+            objective_names(&opt).join(", "),
+            opt.spec.constraints.len(),
+            opt.torques.len(),
+            opt.speeds.len(),
+            per_candidate,
+            per_candidate * s.population,
+            s.population,
+            budget,
+            s.generations,
+            s.max_evaluations.map_or(String::new(), |m| format!(", max_evaluations {m}")),
+            dir.display()
+        );
+    }
+    if a.dry_run {
+        for (path, v) in &opt.space.variables {
+            println!("variable {path}: {v:?}");
+        }
+        println!(
+            "{} candidates + baseline, {} dynamic cases at most",
+            budget,
+            (budget + 1) * per_candidate
+        );
+        return Ok(ExitCode::SUCCESS);
+    }
+    let mode = if a.quiet {
+        ProgressMode::Quiet
+    } else {
+        ProgressMode::Auto {
+            interval: Duration::from_secs_f64(a.progress_interval_s.max(0.0)),
+        }
+    };
+    let opts = OptimizeOptions {
+        dir: dir.clone(),
+        resume: a.resume,
+        backend,
+        figures: !a.no_plots,
+    };
+    let r = optimize::run(&opt, &opts, &mut Progress::new(mode))?;
+    if !a.quiet {
+        let names = objective_names(&opt);
+        eprintln!(
+            "  baseline {}: {:?} ({})",
+            names.join(", "),
+            r.baseline.objectives,
+            r.baseline.status
+        );
+        if let Some(b) = &r.best {
+            for (dv, v) in opt.spec.variables.iter().zip(&b.values) {
+                eprintln!("  {} = {v}", dv.path);
+            }
+            eprintln!("  best {}: {:?}", names.join(", "), b.objectives);
+        } else {
+            eprintln!("  no feasible design found");
+        }
+        if names.len() > 1 {
+            eprintln!("  Pareto front: {} points (pareto.csv)", r.pareto.len());
+        }
+        eprintln!(
+            "  {} candidates in {} generations (stopped by {}), {} dynamic cases, {:.1} s on {}; report in {}",
+            r.evaluations,
+            r.generations,
+            r.stopped_by,
+            r.dynamic_cases_run,
+            r.wall_s,
+            r.backend,
+            dir.join("report.md").display()
+        );
+    }
+    Ok(if r.best.is_some() {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    })
+}
