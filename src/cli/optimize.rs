@@ -3,7 +3,7 @@
 //! Exit codes as `sweep`: 0 done, 1 done without a feasible design, 2 bad input or I/O.
 
 use anyhow::{Context, Result};
-use gearsweep::optimize::{self, objective_names, OptimizeOptions, Optimization};
+use gearsweep::optimize::{self, objective_names, Optimization, OptimizeOptions};
 use gearsweep::sweep::progress::{Progress, ProgressMode};
 use gearsweep::sweep::BackendChoice;
 use std::path::PathBuf;
@@ -46,7 +46,10 @@ pub fn run(a: Args) -> Result<ExitCode> {
     let dir = a.out.clone().unwrap_or_else(|| optimize::default_dir(&opt));
     let s = &opt.spec.search;
     let per_candidate = opt.torques.len() * opt.speeds.len();
-    let budget = s.max_evaluations.unwrap_or(usize::MAX).min(s.generations * s.population);
+    let budget = s
+        .max_evaluations
+        .unwrap_or(usize::MAX)
+        .min(s.generations * s.population);
     if a.dry_run || !a.quiet {
         eprintln!(
             "optimize `{}` (spec {}): {} variables, {} objective(s) [{}], {} constraint(s); {} torque(s) × {} speed(s) = {} dynamic cases per candidate; {} per generation of {}; at most {} candidates ({} generations{}) into {}",

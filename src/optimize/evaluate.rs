@@ -153,13 +153,17 @@ impl RigEvaluator {
 }
 
 impl Evaluator for RigEvaluator {
-    fn evaluate(&mut self, opt: &Optimization, configs: &[Result<Value, String>], _values: &[Vec<f64>]) -> Vec<Outcome> {
+    fn evaluate(
+        &mut self,
+        opt: &Optimization,
+        configs: &[Result<Value, String>],
+        _values: &[Vec<f64>],
+    ) -> Vec<Outcome> {
         let cfgs: Vec<Result<crate::config::RigConfig, String>> = configs
             .iter()
             .map(|c| {
-                c.clone().and_then(|v| {
-                    crate::sweep::cases::config_from_value(v).map_err(|e| format!("invalid design: {e}"))
-                })
+                c.clone()
+                    .and_then(|v| crate::sweep::cases::config_from_value(v).map_err(|e| format!("invalid design: {e}")))
             })
             .collect();
         let any_static = opt.measures().any(|m| !m.output.dynamic());

@@ -17,7 +17,7 @@ pub mod report;
 pub mod spec;
 
 pub use evaluate::{Evaluator, Outcome, RigEvaluator};
-pub use spec::{OptimizeSpec, Optimization};
+pub use spec::{Optimization, OptimizeSpec};
 
 use crate::search::nsga2::pareto_front;
 use crate::search::{
@@ -347,7 +347,11 @@ fn open_dir(opt: &Optimization, opts: &OptimizeOptions) -> Result<(), SweepError
 }
 
 /// Runs an optimisation on the rig (see the module doc).
-pub fn run(opt: &Optimization, opts: &OptimizeOptions, progress: &mut Progress) -> Result<OptimizationResult, SweepError> {
+pub fn run(
+    opt: &Optimization,
+    opts: &OptimizeOptions,
+    progress: &mut Progress,
+) -> Result<OptimizationResult, SweepError> {
     let backend = crate::sweep::make_backend(opts.backend)?;
     let mut ev = RigEvaluator::new(backend);
     run_with(opt, opts, &mut ev, progress)
@@ -414,6 +418,7 @@ pub fn run_with(
         Some(m) => m.min(s.generations * s.population),
         None => s.generations * s.population,
     };
+    progress.set_words("optimize", "candidates");
     progress.start(planned, 0);
     let mut all: Vec<Candidate> = Vec::new();
     let mut convergence = Vec::new();
@@ -435,7 +440,17 @@ pub fn run_with(
             .iter()
             .map(|x| opt.candidate_value(x).map_err(|e| format!("invalid design: {e}")))
             .collect();
-        let gen = generation(opt, &mut log, evaluator, Some(&bmeasures), "search", g, &units, &values, configs)?;
+        let gen = generation(
+            opt,
+            &mut log,
+            evaluator,
+            Some(&bmeasures),
+            "search",
+            g,
+            &units,
+            &values,
+            configs,
+        )?;
         optimiser.tell(gen.iter().map(|c| c.evaluation.clone()).collect());
         failed += gen.iter().filter(|c| c.status == "failed").count();
         all.extend(gen);

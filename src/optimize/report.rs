@@ -47,7 +47,10 @@ pub fn write_all(opt: &Optimization, r: &OptimizationResult, dir: &Path, figures
     if !two {
         if let Some(b) = &r.best {
             let cfg = design_config(opt, b)?;
-            write(&dir.join("best.json"), &serde_json::to_string_pretty(&cfg).expect("serialise"))?;
+            write(
+                &dir.join("best.json"),
+                &serde_json::to_string_pretty(&cfg).expect("serialise"),
+            )?;
         }
     } else {
         let mut csv = String::new();
@@ -55,9 +58,20 @@ pub fn write_all(opt: &Optimization, r: &OptimizationResult, dir: &Path, figures
         let _ = writeln!(csv, "generation,index,{},{}", vnames.join(","), onames.join(","));
         let mut entries = Vec::new();
         for c in &r.pareto {
-            let vals: Vec<String> = c.values.iter().map(|v| v.to_string().trim_matches('"').to_string()).collect();
+            let vals: Vec<String> = c
+                .values
+                .iter()
+                .map(|v| v.to_string().trim_matches('"').to_string())
+                .collect();
             let objs: Vec<String> = c.objectives.iter().map(|x| format!("{x}")).collect();
-            let _ = writeln!(csv, "{},{},{},{}", c.generation, c.index, vals.join(","), objs.join(","));
+            let _ = writeln!(
+                csv,
+                "{},{},{},{}",
+                c.generation,
+                c.index,
+                vals.join(","),
+                objs.join(",")
+            );
             let mut e = summary(opt, c);
             e["config"] = design_config(opt, c)?;
             entries.push(e);
@@ -85,7 +99,10 @@ pub fn write_all(opt: &Optimization, r: &OptimizationResult, dir: &Path, figures
         "backend": r.backend,
         "convergence": r.convergence.iter().map(|&(g, a, b, n)| json!([g, number(a), number(b), n])).collect::<Vec<_>>(),
     });
-    write(&dir.join("report.json"), &serde_json::to_string_pretty(&report).expect("serialise"))?;
+    write(
+        &dir.join("report.json"),
+        &serde_json::to_string_pretty(&report).expect("serialise"),
+    )?;
     write(&dir.join("report.md"), &markdown(opt, r))?;
     if figures {
         write_figures(opt, r, dir).map_err(|m| SweepError::dir(dir, format!("figures: {m}")))?;

@@ -653,7 +653,11 @@ impl Optimization {
         }
         let s = &spec.search;
         if s.population < 4 {
-            return Err(invalid("search.population", s.population, "needs at least 4 candidates"));
+            return Err(invalid(
+                "search.population",
+                s.population,
+                "needs at least 4 candidates",
+            ));
         }
         if s.generations == 0 {
             return Err(invalid("search.generations", 0, "needs at least 1 generation"));
@@ -683,7 +687,11 @@ impl Optimization {
             ));
         }
         if !(8..=4096).contains(&s.static_positions) {
-            return Err(invalid("search.static_positions", s.static_positions, "must lie in [8, 4096]"));
+            return Err(invalid(
+                "search.static_positions",
+                s.static_positions,
+                "must lie in [8, 4096]",
+            ));
         }
         let canon = serde_json::to_string(&spec).expect("specs serialise");
         let hash = format!("{:016x}", crate::sweep::spec::fnv1a(canon.as_bytes()));

@@ -6,7 +6,7 @@
 //! binary tournament on (rank, crowding distance). Same ask/tell contract as
 //! [`super::DifferentialEvolution`]: the caller evaluates each generation as one batch.
 
-use super::{DifferentialEvolution, DeSettings, Evaluation, Optimiser, Rng};
+use super::{DeSettings, DifferentialEvolution, Evaluation, Optimiser, Rng};
 
 /// Settings of NSGA-II.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -117,7 +117,9 @@ pub fn pareto_front(evals: &[Evaluation]) -> Vec<usize> {
 /// Crowding distance of the members `idx` of one front (boundary points: +∞).
 fn crowding(evals: &[Evaluation], idx: &[usize]) -> Vec<f64> {
     let mut d = vec![0.0; idx.len()];
-    let m = evals.get(idx.first().copied().unwrap_or(0)).map_or(0, |e| e.objectives.len());
+    let m = evals
+        .get(idx.first().copied().unwrap_or(0))
+        .map_or(0, |e| e.objectives.len());
     for k in 0..m {
         let mut order: Vec<usize> = (0..idx.len()).collect();
         let f = |i: usize| clean(evals[idx[i]].objectives[k]);
@@ -350,7 +352,11 @@ mod tests {
                     .collect();
                 o.tell(ev);
             }
-            o.population().0.iter().map(|u| -10.0 + 20.0 * u[0]).collect::<Vec<f64>>()
+            o.population()
+                .0
+                .iter()
+                .map(|u| -10.0 + 20.0 * u[0])
+                .collect::<Vec<f64>>()
         };
         let xs = run();
         assert!(xs.iter().all(|&x| (-0.05..=2.05).contains(&x)), "{xs:?}");

@@ -29,6 +29,7 @@ pub struct Progress {
     total: usize,
     start: Instant,
     note: String,
+    words: (&'static str, &'static str),
 }
 
 #[derive(Debug)]
@@ -67,7 +68,14 @@ impl Progress {
             total: 0,
             start: Instant::now(),
             note: String::new(),
+            words: ("sweep", "cases"),
         }
+    }
+
+    /// What the lines call the run and its items (default `sweep`, `cases`; an
+    /// optimisation: `optimize`, `candidates`).
+    pub fn set_words(&mut self, run: &'static str, items: &'static str) {
+        self.words = (run, items);
     }
 
     /// A note shown with the counts from the next update on (e.g. an optimisation's
@@ -92,7 +100,8 @@ impl Progress {
             }
             Kind::Plain { last, .. } => {
                 *last = Instant::now();
-                eprintln!("sweep: {todo} cases to run ({skipped} already done)");
+                let (run, items) = self.words;
+                eprintln!("{run}: {todo} {items} to run ({skipped} already done)");
             }
             Kind::Quiet => {}
         }
@@ -112,7 +121,7 @@ impl Progress {
             Kind::Plain { interval, last } => {
                 if last.elapsed() >= *interval {
                     *last = Instant::now();
-                    let mut l = line(done, self.total, failed, self.start.elapsed());
+                    let mut l = line(self.words, done, self.total, failed, self.start.elapsed());
                     if !self.note.is_empty() {
                         l.push_str(", ");
                         l.push_str(&self.note);
@@ -129,15 +138,15 @@ impl Progress {
         match &mut self.kind {
             Kind::Bar(b) => {
                 b.finish_and_clear();
-                eprintln!("{}", line(done, self.total, failed, self.start.elapsed()));
+                eprintln!("{}", line(self.words, done, self.total, failed, self.start.elapsed()));
             }
-            Kind::Plain { .. } => eprintln!("{}", line(done, self.total, failed, self.start.elapsed())),
+            Kind::Plain { .. } => eprintln!("{}", line(self.words, done, self.total, failed, self.start.elapsed())),
             Kind::Quiet => {}
         }
     }
 }
 
-fn line(done: usize, total: usize, failed: usize, elapsed: Duration) -> String {
+fn line((run, items): (&str, &str), done: usize, total: usize, failed: usize, elapsed: Duration) -> String {
     let t = elapsed.as_secs_f64();
     let rate = if t > 0.0 { done as f64 / t } else { 0.0 };
     let eta = if rate > 0.0 {
@@ -145,5 +154,5 @@ fn line(done: usize, total: usize, failed: usize, elapsed: Duration) -> String {
     } else {
         "?".into()
     };
-    format!("sweep: {done}/{total} cases, {failed} failed, {rate:.2} cases/s, {t:.0} s elapsed, ETA {eta}")
+    format!("{run}: {done}/{total} {items}, {failed} failed, {rate:.2} {items}/s, {t:.0} s elapsed, ETA {eta}")
 }
