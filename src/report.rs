@@ -28,12 +28,16 @@ pub enum Source {
     Sweep,
     /// `gearsweep speed-sweep` (results.jsonl of run records + backend.json).
     SpeedSweep,
+    /// `gearsweep optimize` (manifest.json of kind `optimization` + candidates.jsonl).
+    Optimization,
 }
 
 impl Source {
     /// The kind of `dir`, from the files it holds.
     pub fn detect(dir: &Path) -> Result<Source, SweepError> {
-        if dir.join(MANIFEST).is_file() {
+        if crate::optimize::report::is_optimization_dir(dir) {
+            Ok(Source::Optimization)
+        } else if dir.join(MANIFEST).is_file() {
             Ok(Source::Sweep)
         } else if dir.join(RESULTS).is_file() && dir.join("backend.json").is_file() {
             Ok(Source::SpeedSweep)
@@ -94,7 +98,7 @@ fn num(v: &Value) -> f64 {
 }
 
 /// The SVG files under `dir` (one level of sub-folders: figures-E*/, maps/), sorted.
-fn svgs(dir: &Path) -> Vec<(String, String)> {
+pub fn svgs(dir: &Path) -> Vec<(String, String)> {
     let mut files: Vec<PathBuf> = Vec::new();
     let mut scan = |d: &Path| {
         if let Ok(rd) = std::fs::read_dir(d) {
@@ -147,6 +151,7 @@ pub fn read(dir: &Path) -> Result<Report, SweepError> {
     match Source::detect(dir)? {
         Source::Sweep => read_sweep(dir),
         Source::SpeedSweep => read_speed_sweep(dir),
+        Source::Optimization => crate::optimize::report::page(dir),
     }
 }
 

@@ -146,3 +146,35 @@ fn a_speed_sweep_directory_has_a_report_too() {
     assert_eq!(code, 2);
     assert!(err.contains("is not a sweep or speed-sweep directory"), "{err}");
 }
+
+#[test]
+fn an_optimisation_directory_has_a_report_too() {
+    // A 2-generation quasi-static optimisation (9 candidates with the baseline): the page
+    // has one row per candidate with its variables, objective and constraint, the
+    // spec and the stop reason in the facts, and the figures inline.
+    let d = scratch("optimize");
+    let spec = d.join("spec.json");
+    let v = json!({"name": "report-opt", "base": {"builtin": "paper_spur"},
+        "variables": [{"path": "gears.pinion.tip_relief.amplitude_um", "min": 0, "max": 40}],
+        "objectives": [{"name": "te", "output": "static_te_peak_to_peak_um"}],
+        "constraints": [{"name": "te_rms", "output": "static_te_rms_um", "at_most": 3.0}],
+        "search": {"population": 4, "generations": 2, "static_positions": 16}});
+    std::fs::write(&spec, v.to_string()).unwrap();
+    let out = d.join("opt");
+    let (code, _, err) = gearsweep(&[
+        "optimize",
+        spec.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(code == 0 || code == 1, "{err}");
+    let (code, _, err) = gearsweep(&["report", out.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    assert!(html.contains("gearsweep optimize `report-opt`"));
+    assert_eq!(html.matches("<tr id=\"case-").count(), 9);
+    assert!(html.contains("case-baseline") && html.contains("te_rms"));
+    assert!(html.contains("stopped by generations (2)"));
+    assert!(html.contains("<svg"), "the convergence figure is inline");
+}

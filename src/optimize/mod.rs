@@ -139,8 +139,12 @@ pub struct OptimizationResult {
 
 /// Objective names.
 pub fn objective_names(opt: &Optimization) -> Vec<String> {
-    opt.spec
-        .objectives
+    spec_objective_names(&opt.spec)
+}
+
+/// Objective names of a spec.
+pub fn spec_objective_names(spec: &OptimizeSpec) -> Vec<String> {
+    spec.objectives
         .iter()
         .map(|o| o.name.clone().unwrap_or_else(|| measure_name(&o.measure)))
         .collect()
@@ -148,8 +152,12 @@ pub fn objective_names(opt: &Optimization) -> Vec<String> {
 
 /// Constraint names.
 pub fn constraint_names(opt: &Optimization) -> Vec<String> {
-    opt.spec
-        .constraints
+    spec_constraint_names(&opt.spec)
+}
+
+/// Constraint names of a spec.
+pub fn spec_constraint_names(spec: &OptimizeSpec) -> Vec<String> {
+    spec.constraints
         .iter()
         .map(|c| c.name.clone().unwrap_or_else(|| measure_name(&c.measure)))
         .collect()

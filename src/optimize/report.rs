@@ -290,10 +290,10 @@ fn write_figures(opt: &Optimization, r: &OptimizationResult, dir: &Path) -> Resu
         &panels,
         cols,
         (700 * cols as u32, 450),
-        &[format!(
-            "`{}`: the best objective among the feasible candidates evaluated up to each generation; the baseline (the base design) for reference.",
-            opt.spec.name
-        )],
+        &[
+            "Best objective among the feasible candidates up to each generation; the base design for reference."
+                .to_string(),
+        ],
     )?;
     if onames.len() > 1 {
         let (x0, x1, y0, y1) = r.pareto.iter().fold((f64::MAX, f64::MIN, f64::MAX, f64::MIN), |a, c| {
@@ -355,4 +355,95 @@ fn write_figures(opt: &Optimization, r: &OptimizationResult, dir: &Path) -> Resu
             "Quasi-static loaded transmission error over one mesh period, baseline against optimum.".to_string()
         }],
     )
+}
+
+/// Whether `dir` holds an optimisation (its manifest says `"kind": "optimization"`).
+pub fn is_optimization_dir(dir: &Path) -> bool {
+    std::fs::read_to_string(dir.join("manifest.json"))
+        .ok()
+        .and_then(|t| serde_json::from_str::<Value>(&t).ok())
+        .is_some_and(|m| m["kind"] == "optimization")
+}
+
+/// The `gearsweep report` page of an optimisation folder: the spec, the stop reason and
+/// counts (report.json), the figures, and one table row per candidate of
+/// candidates.jsonl (variables; objectives and constraint values; status and reason).
+pub fn page(dir: &Path) -> Result<crate::report::Report, SweepError> {
+    use crate::report::{Report, Row};
+    let mpath = dir.join("manifest.json");
+    let text = std::fs::read_to_string(&mpath).map_err(|e| SweepError::io(&mpath, e))?;
+    let m: super::OptimizationManifest =
+        serde_json::from_str(&text).map_err(|e| SweepError::dir(dir, format!("manifest.json unreadable: {e}")))?;
+    let log = dir.join("candidates.jsonl");
+    let text = std::fs::read_to_string(&log).map_err(|e| SweepError::io(&log, e))?;
+    let mut rows = Vec::new();
+    let (mut feasible, mut infeasible, mut failed) = (0, 0, 0);
+    for line in text.lines() {
+        let Ok(l) = serde_json::from_str::<crate::search::LoggedCandidate>(line) else {
+            continue;
+        };
+        let Ok(c) = serde_json::from_value::<Candidate>(l.details) else {
+            continue;
+        };
+        match c.status.as_str() {
+            "feasible" => feasible += 1,
+            "infeasible" => infeasible += 1,
+            _ => failed += 1,
+        }
+        let mut outputs = c.objectives.clone();
+        outputs.extend(c.constraints.iter().map(|k| k.value.unwrap_or(f64::NAN)));
+        rows.push(Row {
+            id: if c.stage == "baseline" {
+                "baseline".into()
+            } else {
+                format!("g{:03}-{:03}", c.generation, c.index)
+            },
+            status: c.status.clone(),
+            inputs: c.values.iter().map(|v| v.as_f64().unwrap_or(f64::NAN)).collect(),
+            outputs,
+            note: c.reason.clone().unwrap_or_default(),
+        });
+    }
+    let report: Value = std::fs::read_to_string(dir.join("report.json"))
+        .ok()
+        .and_then(|t| serde_json::from_str(&t).ok())
+        .unwrap_or(Value::Null);
+    let mut facts = vec![
+        ("spec".to_string(), format!("{} (hash {})", m.spec.name, m.spec_hash)),
+        ("tool".into(), format!("{} {}", m.tool, m.version)),
+        (
+            "candidates".into(),
+            format!(
+                "{} (baseline included): {feasible} feasible, {infeasible} infeasible, {failed} failed",
+                rows.len()
+            ),
+        ),
+    ];
+    if !m.spec.description.is_empty() {
+        facts.insert(1, ("description".into(), m.spec.description.clone()));
+    }
+    if let Some(s) = report["stopped_by"].as_str() {
+        facts.push((
+            "search".into(),
+            format!(
+                "{} generations, stopped by {s}; {} s on {}",
+                report["generations"],
+                report["wall_s"].as_f64().map_or("?".into(), |w| format!("{w:.1}")),
+                report["backend"].as_str().unwrap_or("?")
+            ),
+        ));
+    } else {
+        facts.push(("search".into(), "not finished (no report.json yet)".into()));
+    }
+    let mut output_names = super::spec_objective_names(&m.spec);
+    output_names.extend(super::spec_constraint_names(&m.spec));
+    Ok(Report {
+        title: format!("gearsweep optimize `{}`", m.spec.name),
+        facts,
+        warnings: Vec::new(),
+        figures: crate::report::svgs(dir),
+        input_names: m.spec.variables.iter().map(|v| v.path.clone()).collect(),
+        output_names,
+        rows,
+    })
 }
