@@ -11,7 +11,7 @@ functions that mirror the CLI commands and their JSON keys (units in every name)
 
 Nothing is computed in Python: every function calls the Rust library as the matching
 command does (``gearsweep._native``), with the GIL released while cases run.
-``calibrate``/``optimize`` are not here: the CLI has no such commands yet.
+``calibrate`` and ``optimize`` are the CLI's library calls into the same files.
 """
 
 from __future__ import annotations
@@ -31,7 +31,7 @@ __version__ = _native.__version__
 __all__ = [
     "Rig", "Record", "Result", "ConfigError", "CaseFailed", "GearsweepError",
     "load_config", "geometry", "mesh", "modes", "bearing", "run", "speed_sweep",
-    "sweep", "load_results", "export_csv", "export_parquet", "calibrate",
+    "sweep", "load_results", "export_csv", "export_parquet", "calibrate", "optimize",
 ]
 
 PathLike = Union[str, "os.PathLike[str]"]
@@ -366,3 +366,35 @@ def export_parquet(dir: PathLike, out: Optional[PathLike] = None) -> Path:
     return target
 
 
+
+
+def optimize(spec_path: PathLike, out: Optional[PathLike] = None, *, resume: bool = False,
+             backend: str = "auto", progress: bool = True, figures: bool = True) -> Record:
+    """``gearsweep optimize SPEC --out DIR``: design optimisation of an optimisation spec
+    (a JSON file; see ``docs/optimize.md``) with the CLI's library call, into the same
+    files: ``DIR/candidates.jsonl`` (every candidate, resumable), ``DIR/best.json`` (one
+    objective) or ``pareto.csv``/``pareto.json`` (two), ``report.json``, ``report.md``,
+    figures.
+
+    Args:
+        out: result folder; ``gearsweep-out/optimize/<spec name>`` by default.
+        resume: continue an optimisation in ``out`` (candidates already logged are not rerun).
+        backend: ``"cpu"``, ``"gpu"`` or ``"auto"`` for the dynamic runs.
+        progress: progress on stderr.
+        figures: write ``convergence``, ``pareto`` and ``curve`` (PNG + SVG).
+
+    Returns the result as a :class:`Record`: ``baseline`` and ``best`` (``values`` in
+    spec order, ``objectives``, ``constraints``, ``status``, ``reason``), ``pareto``,
+    ``convergence``, ``evaluations``, ``stopped_by``, ``dynamic_cases_run``, ``wall_s``,
+    ``backend``; plus ``dir`` and, with one objective, ``best_rig`` (``best.json`` as a
+    :class:`Rig`). Bad specs raise :class:`GearsweepError` naming the key and the value.
+    """
+    result, outdir = _native.optimize(os.fspath(spec_path), None if out is None else os.fspath(out), resume,
+                                      backend, progress, figures)
+    r = json.loads(result)
+    r["dir"] = outdir
+    rec = Record(r)
+    best = Path(outdir) / "best.json"
+    if best.exists():
+        dict.__setitem__(rec, "best_rig", load_config(best))
+    return rec

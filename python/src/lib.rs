@@ -417,6 +417,46 @@ fn calibrate(
     Ok((to_json(&r)?, dir.display().to_string()))
 }
 
+/// `gearsweep optimize SPEC [--out DIR] [--resume] [--backend B] [--no-plots]` on the same
+/// library call and files (`candidates.jsonl`, `best.json` or `pareto.csv`/`pareto.json`,
+/// `report.json`, `report.md`, figures). Returns the result as JSON (baseline, best,
+/// Pareto front, convergence, counts) and the result folder.
+#[pyfunction]
+#[pyo3(signature = (spec, out=None, resume=false, backend="auto", progress=true, figures=true))]
+fn optimize(
+    py: Python<'_>,
+    spec: PathBuf,
+    out: Option<PathBuf>,
+    resume: bool,
+    backend: &str,
+    progress: bool,
+    figures: bool,
+) -> PyResult<(String, String)> {
+    use gearsweep::optimize::{self as opt_mod, OptimizeOptions, Optimization};
+    let choice = backend_choice(backend)?;
+    let opt = Optimization::load(&spec).map_err(|e| sweep_error(&e))?;
+    let dir = out.unwrap_or_else(|| opt_mod::default_dir(&opt));
+    let opts = OptimizeOptions {
+        dir: dir.clone(),
+        resume,
+        backend: choice,
+        figures,
+    };
+    let r = py
+        .detach(|| {
+            let mode = if progress {
+                ProgressMode::Auto {
+                    interval: Duration::from_secs(10),
+                }
+            } else {
+                ProgressMode::Quiet
+            };
+            opt_mod::run(&opt, &opts, &mut Progress::new(mode))
+        })
+        .map_err(|e| sweep_error(&e))?;
+    Ok((to_json(&r)?, dir.display().to_string()))
+}
+
 /// `gearsweep sweep SPEC --out DIR [--resume] [--backend B] [--shard i/n] [--yes]` on the
 /// same runner and files. `spec` is JSON text (relative base paths from `spec_dir`).
 /// Ctrl-C stops after the batch in flight (its cases are written) and raises
@@ -514,5 +554,6 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(export_csv, m)?)?;
     m.add_function(wrap_pyfunction!(sweep, m)?)?;
     m.add_function(wrap_pyfunction!(calibrate, m)?)?;
+    m.add_function(wrap_pyfunction!(optimize, m)?)?;
     Ok(())
 }
