@@ -5,7 +5,7 @@
 use crate::config::RigConfig;
 use crate::search::{DeSettings, Space, Variable};
 use crate::sweep::cases::{apply_number, config_from_value};
-use crate::sweep::spec::{resolve_base, Base};
+use crate::sweep::spec::Base;
 use crate::sweep::SweepError;
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
@@ -339,17 +339,7 @@ impl Calibration {
         if spec.name.trim().is_empty() {
             return Err(invalid("name", "\"\"", "give the calibration a name"));
         }
-        let base_cfg = resolve_base(&spec.base, dir)?;
-        let mut base = serde_json::to_value(&base_cfg).expect("configs serialise");
-        for (path, &x) in &spec.set {
-            apply_number(&mut base, &format!("set.{path}"), path, x)?;
-        }
-        let base_config = config_from_value(base.clone()).map_err(|source| SweepError::Config {
-            key: "set".into(),
-            path: spec.set.keys().cloned().collect::<Vec<_>>().join(", "),
-            value: format!("{:?}", spec.set.values().collect::<Vec<_>>()),
-            source: Box::new(source),
-        })?;
+        let (base, base_config) = crate::sweep::spec::base_with_set(&spec.base, &spec.set, dir)?;
         if spec.parameters.is_empty() {
             return Err(invalid("parameters", "[]", "give at least one parameter"));
         }

@@ -6,7 +6,7 @@
 use crate::config::RigConfig;
 use crate::search::{Space, Variable};
 use crate::sweep::cases::{apply_number, config_from_value};
-use crate::sweep::spec::{resolve_base, Base};
+use crate::sweep::spec::Base;
 use crate::sweep::SweepError;
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
@@ -427,17 +427,7 @@ impl Optimization {
         if spec.name.trim().is_empty() {
             return Err(invalid("name", "\"\"", "give the optimisation a name"));
         }
-        let base_cfg = resolve_base(&spec.base, dir)?;
-        let mut base = serde_json::to_value(&base_cfg).expect("configs serialise");
-        for (path, &x) in &spec.set {
-            apply_number(&mut base, &format!("set.{path}"), path, x)?;
-        }
-        let base_config = config_from_value(base.clone()).map_err(|source| SweepError::Config {
-            key: "set".into(),
-            path: spec.set.keys().cloned().collect::<Vec<_>>().join(", "),
-            value: format!("{:?}", spec.set.values().collect::<Vec<_>>()),
-            source: Box::new(source),
-        })?;
+        let (base, base_config) = crate::sweep::spec::base_with_set(&spec.base, &spec.set, dir)?;
         if spec.variables.is_empty() {
             return Err(invalid("variables", "[]", "give at least one design variable"));
         }

@@ -511,6 +511,27 @@ pub(crate) fn fmt_num(x: f64) -> String {
     format!("{x}")
 }
 
+/// The base config of a search spec (calibration, optimisation) with its `set` values
+/// applied: as JSON and parsed (an error naming `set` when they make it invalid).
+pub fn base_with_set(
+    base: &Base,
+    set: &BTreeMap<String, f64>,
+    dir: &Path,
+) -> Result<(serde_json::Value, RigConfig), SweepError> {
+    let base_cfg = resolve_base(base, dir)?;
+    let mut v = serde_json::to_value(&base_cfg).expect("configs serialise");
+    for (path, &x) in set {
+        crate::sweep::cases::apply_number(&mut v, &format!("set.{path}"), path, x)?;
+    }
+    let cfg = crate::sweep::cases::config_from_value(v.clone()).map_err(|source| SweepError::Config {
+        key: "set".into(),
+        path: set.keys().cloned().collect::<Vec<_>>().join(", "),
+        value: format!("{:?}", set.values().collect::<Vec<_>>()),
+        source: Box::new(source),
+    })?;
+    Ok((v, cfg))
+}
+
 /// Loads the base config of a spec (`dir`: the spec file's folder, for relative paths).
 pub fn resolve_base(base: &Base, dir: &Path) -> Result<RigConfig, SweepError> {
     match base {
