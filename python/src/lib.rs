@@ -432,7 +432,7 @@ fn optimize(
     progress: bool,
     figures: bool,
 ) -> PyResult<(String, String)> {
-    use gearsweep::optimize::{self as opt_mod, OptimizeOptions, Optimization};
+    use gearsweep::optimize::{self as opt_mod, Optimization, OptimizeOptions};
     let choice = backend_choice(backend)?;
     let opt = Optimization::load(&spec).map_err(|e| sweep_error(&e))?;
     let dir = out.unwrap_or_else(|| opt_mod::default_dir(&opt));
