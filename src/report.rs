@@ -31,12 +31,18 @@ pub enum Source {
     SpeedSweep,
     /// `gearsweep calibrate` (manifest.json, candidates.jsonl and report.json).
     Calibration,
+    /// `gearsweep optimize` (manifest.json of kind `optimization` + candidates.jsonl).
+    Optimization,
 }
 
 impl Source {
     /// The kind of `dir`, from the files it holds.
     pub fn detect(dir: &Path) -> Result<Source, SweepError> {
-        if dir.join("candidates.jsonl").is_file() && dir.join("report.json").is_file() {
+        // An optimisation directory also holds candidates.jsonl and report.json: its
+        // manifest's kind decides first.
+        if crate::optimize::report::is_optimization_dir(dir) {
+            Ok(Source::Optimization)
+        } else if dir.join("candidates.jsonl").is_file() && dir.join("report.json").is_file() {
             Ok(Source::Calibration)
         } else if dir.join(MANIFEST).is_file() {
             Ok(Source::Sweep)
@@ -99,7 +105,7 @@ fn num(v: &Value) -> f64 {
 }
 
 /// The SVG files under `dir` (one level of sub-folders: figures-E*/, maps/), sorted.
-fn svgs(dir: &Path) -> Vec<(String, String)> {
+pub fn svgs(dir: &Path) -> Vec<(String, String)> {
     let mut files: Vec<PathBuf> = Vec::new();
     let mut scan = |d: &Path| {
         if let Ok(rd) = std::fs::read_dir(d) {
@@ -153,6 +159,7 @@ pub fn read(dir: &Path) -> Result<Report, SweepError> {
         Source::Sweep => read_sweep(dir),
         Source::SpeedSweep => read_speed_sweep(dir),
         Source::Calibration => read_calibration(dir),
+        Source::Optimization => crate::optimize::report::page(dir),
     }
 }
 

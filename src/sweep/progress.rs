@@ -28,6 +28,8 @@ pub struct Progress {
     kind: Kind,
     total: usize,
     start: Instant,
+    note: String,
+    words: (&'static str, &'static str),
 }
 
 #[derive(Debug)]
@@ -65,7 +67,21 @@ impl Progress {
             kind,
             total: 0,
             start: Instant::now(),
+            note: String::new(),
+            words: ("sweep", "cases"),
         }
+    }
+
+    /// What the lines call the run and its items (default `sweep`, `cases`; an
+    /// optimisation: `optimize`, `candidates`).
+    pub fn set_words(&mut self, run: &'static str, items: &'static str) {
+        self.words = (run, items);
+    }
+
+    /// A note shown with the counts from the next update on (e.g. an optimisation's
+    /// current best).
+    pub fn set_note(&mut self, note: String) {
+        self.note = note;
     }
 
     /// A sweep of `todo` cases to run starts (`skipped` were already done).
@@ -84,7 +100,8 @@ impl Progress {
             }
             Kind::Plain { last, .. } => {
                 *last = Instant::now();
-                eprintln!("sweep: {todo} cases to run ({skipped} already done)");
+                let (run, items) = self.words;
+                eprintln!("{run}: {todo} {items} to run ({skipped} already done)");
             }
             Kind::Quiet => {}
         }
@@ -95,12 +112,21 @@ impl Progress {
         match &mut self.kind {
             Kind::Bar(b) => {
                 b.set_position(done as u64);
-                b.set_message(format!("{failed} failed"));
+                b.set_message(if self.note.is_empty() {
+                    format!("{failed} failed")
+                } else {
+                    format!("{failed} failed, {}", self.note)
+                });
             }
             Kind::Plain { interval, last } => {
                 if last.elapsed() >= *interval {
                     *last = Instant::now();
-                    eprintln!("{}", line(done, self.total, failed, self.start.elapsed()));
+                    let mut l = line(self.words, done, self.total, failed, self.start.elapsed());
+                    if !self.note.is_empty() {
+                        l.push_str(", ");
+                        l.push_str(&self.note);
+                    }
+                    eprintln!("{l}");
                 }
             }
             Kind::Quiet => {}
@@ -112,15 +138,15 @@ impl Progress {
         match &mut self.kind {
             Kind::Bar(b) => {
                 b.finish_and_clear();
-                eprintln!("{}", line(done, self.total, failed, self.start.elapsed()));
+                eprintln!("{}", line(self.words, done, self.total, failed, self.start.elapsed()));
             }
-            Kind::Plain { .. } => eprintln!("{}", line(done, self.total, failed, self.start.elapsed())),
+            Kind::Plain { .. } => eprintln!("{}", line(self.words, done, self.total, failed, self.start.elapsed())),
             Kind::Quiet => {}
         }
     }
 }
 
-fn line(done: usize, total: usize, failed: usize, elapsed: Duration) -> String {
+fn line((run, items): (&str, &str), done: usize, total: usize, failed: usize, elapsed: Duration) -> String {
     let t = elapsed.as_secs_f64();
     let rate = if t > 0.0 { done as f64 / t } else { 0.0 };
     let eta = if rate > 0.0 {
@@ -128,5 +154,5 @@ fn line(done: usize, total: usize, failed: usize, elapsed: Duration) -> String {
     } else {
         "?".into()
     };
-    format!("sweep: {done}/{total} cases, {failed} failed, {rate:.2} cases/s, {t:.0} s elapsed, ETA {eta}")
+    format!("{run}: {done}/{total} {items}, {failed} failed, {rate:.2} {items}/s, {t:.0} s elapsed, ETA {eta}")
 }
