@@ -189,8 +189,8 @@ fn a_failing_case_does_not_stop_the_batch() {
     // The equilibrium is the solver's answer, not its failure: with a 1 µm limit (a
     // lapped journal in a honed bush) the same case runs, every film within the limits
     // 1 µm < h_min = c(1 − ε) < 3.36 µm (c: 75 µm pinion, 55 µm gear; 1e-6 relative).
-    c.bearings.pinion.min_film_thickness_um = Some(1.0);
-    c.bearings.gear.min_film_thickness_um = Some(1.0);
+    c.bearings.pinion.as_mut().unwrap().min_film_thickness_um = Some(1.0);
+    c.bearings.gear.as_mut().unwrap().min_film_thickness_um = Some(1.0);
     let r = run(&c, &[2.0]).remove(0);
     assert_eq!(r.status, "ok");
     for (b, cl) in r.bearings.iter().zip([75.0, 75.0, 55.0, 55.0]) {
@@ -215,8 +215,8 @@ fn light_load_on_a_large_clearance_finds_its_equilibrium() {
     c.simulation.mesh_periods = 4;
     c.simulation.output_periods = 2;
     c.operating.torque_n_m = 128.866922792;
-    c.bearings.gear.radial_clearance_um = 103.834143071;
-    c.bearings.pinion.radial_clearance_um = 134.182826794;
+    c.bearings.gear.as_mut().unwrap().radial_clearance_um = 103.834143071;
+    c.bearings.pinion.as_mut().unwrap().radial_clearance_um = 134.182826794;
     c.lubricant.supply_temperature_c = 71.5140932926;
     c.shafts.bearing_spacing_mm = 507.68386296;
     c.gears.misalignment.deviation_mrad = 0.278272983422;
