@@ -336,11 +336,8 @@ pub fn static_start(model: &mut CaseModel) -> Result<StaticState, DynamicsError>
 fn check_film(model: &CaseModel, eccentricities: &[f64; 4], min_film: &[f64; 4]) -> Result<(), DynamicsError> {
     let mut worst: Option<(f64, DynamicsError)> = None;
     for b in 0..4 {
-        let (side, bc) = if b < 2 {
-            ("pinion", &model.config.bearings.pinion)
-        } else {
-            ("gear", &model.config.bearings.gear)
-        };
+        let side = if b < 2 { "pinion" } else { "gear" };
+        let bc = model.config.bearings.journal(b / 2);
         let (limit_um, source_note) = match bc.min_film_thickness_um {
             Some(h) => (h, "set in the config".to_string()),
             None => (film_limit::default_min_film_um(), film_limit::default_limit_source()),
