@@ -179,7 +179,10 @@ fn a_failing_case_does_not_stop_the_batch() {
     let r = run(&c, &[2.0, 300.0]);
     let why = &r[0].status;
     assert!(why.starts_with("failed:") && why.contains("film too thin"), "{why}");
-    assert!(why.contains("limit 3.36 µm") && why.contains("key bearings.gear.min_film_thickness_um"), "{why}");
+    assert!(
+        why.contains("limit 3.36 µm") && why.contains("key bearings.gear.min_film_thickness_um"),
+        "{why}"
+    );
     assert!(why.contains("bearing `B4`") && why.contains("h_min = 1.9"), "{why}");
     assert_eq!(r[1].status, "ok");
     assert!(r[1].steps > 0);
@@ -193,7 +196,11 @@ fn a_failing_case_does_not_stop_the_batch() {
     for (b, cl) in r.bearings.iter().zip([75.0, 75.0, 55.0, 55.0]) {
         let h = b.min_film_thickness_um;
         assert!(h > 1.0 && h < limit, "{}: {h} µm", b.name);
-        assert!((h / (cl * (1.0 - b.eccentricity_ratio)) - 1.0).abs() < 1e-6, "{}: {h} µm", b.name);
+        assert!(
+            (h / (cl * (1.0 - b.eccentricity_ratio)) - 1.0).abs() < 1e-6,
+            "{}: {h} µm",
+            b.name
+        );
     }
 }
 
@@ -219,7 +226,12 @@ fn light_load_on_a_large_clearance_finds_its_equilibrium() {
     let r = run(&c, &[105.698750698]).remove(0);
     assert_eq!(r.status, "ok");
     for b in &r.bearings {
-        assert!(b.eccentricity_ratio < 0.8 && b.min_film_thickness_um > 20.0, "{}: ε {}", b.name, b.eccentricity_ratio);
+        assert!(
+            b.eccentricity_ratio < 0.8 && b.min_film_thickness_um > 20.0,
+            "{}: ε {}",
+            b.name,
+            b.eccentricity_ratio
+        );
     }
 }
 

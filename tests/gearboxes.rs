@@ -763,18 +763,139 @@ fn journal_bearings_with_an_extra_linear_support_and_a_lumped_mass_run() {
     assert!(r.dte_rms_um.is_finite() && r.dte_rms_um > 0.0, "{}", r.dte_rms_um);
 }
 
+/// A CPU backend that counts the Reynolds fields it is asked for.
+struct CountingBackend {
+    inner: gearsweep::backend::CpuBackend,
+    fields: std::sync::Arc<std::sync::atomic::AtomicUsize>,
+}
+
+impl gearsweep::backend::Backend for CountingBackend {
+    fn name(&self) -> String {
+        "counting cpu".into()
+    }
+    fn set_bearings(&mut self, b: &[gearsweep::bearing::Bearing]) -> Result<(), gearsweep::bearing::BearingError> {
+        self.inner.set_bearings(b)
+    }
+    fn bearings(
+        &mut self,
+        slots: &[usize],
+        queries: &[gearsweep::batch::BearingQuery],
+        out: &mut [Result<gearsweep::batch::BearingAnswer, gearsweep::bearing::BearingError>],
+    ) {
+        self.fields
+            .fetch_add(queries.len(), std::sync::atomic::Ordering::Relaxed);
+        self.inner.bearings(slots, queries, out)
+    }
+    fn mesh_contact(&mut self, q: &[gearsweep::batch::MeshQuery<'_>], out: &mut [gearsweep::batch::MeshAnswer]) {
+        self.inner.mesh_contact(q, out)
+    }
+}
+
+/// A short run (4 mesh periods) on the counting backend: the result and the number of
+/// Reynolds fields requested.
+fn counted_run(cfg: &RigConfig) -> (gearsweep::dynamics::CaseResult, usize) {
+    use gearsweep::dynamics::{run_case, CaseSpec, RunOptions};
+    let mut c = cfg.clone();
+    c.simulation.set_mesh_periods(4);
+    let spec = CaseSpec::new(
+        &c,
+        c.operating.speed_rad_s,
+        c.operating.torque_n_m,
+        c.shafts.bearing_spacing_mm,
+    );
+    let fields = std::sync::Arc::new(std::sync::atomic::AtomicUsize::new(0));
+    let mut b = CountingBackend {
+        inner: gearsweep::backend::CpuBackend::new(),
+        fields: fields.clone(),
+    };
+    let r = run_case(&spec, &mut b, &RunOptions::default()).0;
+    (r, fields.load(std::sync::atomic::Ordering::Relaxed))
+}
+
 #[test]
-fn a_linear_main_support_is_refused_by_the_dynamic_run_naming_the_key() {
+fn four_stiff_linear_supports_run_without_reynolds_fields_and_carry_the_statics() {
+    // Source: statics of each shaft as a free body. Couplings without lateral springs,
+    // so the two supports carry everything: Σ R_x = ∓F sin α', Σ R_y = m g ∓ F cos α'
+    // with F = C_r / r_b2 (the mesh normal force of the brake torque; spur, no
+    // friction; x along the line of centres, α' the operating pressure angle) and m g
+    // the shaft line's weight; the gear sits midway between the supports, so by the
+    // lever rule each support takes half of the x load. Tolerance 0.5 %: the mesh is
+    // the average over 64 mesh positions and its moments (load not exactly centred on
+    // the bent shafts) shift a little of the load between the two supports.
+    let k = 1e11;
+    let mut v = spur();
+    for s in ["pinion", "gear"] {
+        v["shafts"][s]["coupling"]["lateral_stiffness_n_per_m"] = 0.0.into();
+        v["shafts"][s]["supports"] = json!([linear_support(k, 0.0), linear_support(k, 0.0)]);
+    }
+    v["bearings"] = json!({});
+    let cfg = parse(&v).unwrap();
+    let (model, st) = static_state(&cfg);
+    assert_eq!(model.journal, [false; 4]);
+    let geo = &model.mesh.geometry;
+    let f = cfg.operating.torque_n_m / geo.gear.rb();
+    let a = geo.operating_pressure_angle;
+    let g = cfg.simulation.gravity_m_s2;
+    let r: Vec<[f64; 2]> = st.journals.iter().map(|p| [-k * p[0], -k * p[1]]).collect();
+    for (s, id) in [gearsweep::shaft::ShaftId::Pinion, gearsweep::shaft::ShaftId::Gear]
+        .into_iter()
+        .enumerate()
+    {
+        let (r1, r2) = (r[2 * s], r[2 * s + 1]);
+        let w = model.rig.shaft_mass(id) * g;
+        let sx = r1[0] + r2[0];
+        let sy = r1[1] + r2[1] - w;
+        assert!(
+            (sx.abs() - f * a.sin()).abs() < 5e-3 * f,
+            "shaft {s}: Σ R_x = {sx} N, F sin α' = {} N",
+            f * a.sin()
+        );
+        assert!(
+            (sy.abs() - f * a.cos()).abs() < 5e-3 * f,
+            "shaft {s}: Σ R_y − m g = {sy} N, F cos α' = {} N",
+            f * a.cos()
+        );
+        assert!(
+            (r1[0] - r2[0]).abs() < 5e-3 * sx.abs(),
+            "shaft {s}: R_x {} and {} N, lever rule: equal halves",
+            r1[0],
+            r2[0]
+        );
+    }
+    // The dynamic run asks for no Reynolds field and lists no journal bearing.
+    let (res, fields) = counted_run(&cfg);
+    assert_eq!(res.status, "ok");
+    assert_eq!(fields, 0, "Reynolds fields requested");
+    assert!(res.bearings.is_empty());
+    assert!(res.dte_rms_um.is_finite() && res.dte_rms_um > 0.0, "{}", res.dte_rms_um);
+}
+
+#[test]
+fn mixed_journal_and_linear_supports_run_and_list_the_journal_bearings() {
+    // The gear shaft's second support linear: three journal bearings, three fields per
+    // Newton iteration (paper rig: four), bearings[] names B1, B2, B3.
     let mut v = spur();
     v["shafts"]["gear"]["supports"] = json!([{"kind": "journal"}, linear_support(5e8, 0.0)]);
     let cfg = parse(&v).unwrap();
-    let r = short_run(&cfg);
-    assert!(
-        r.status.contains("shafts.gear.supports[1].kind") && r.status.contains("not yet supported"),
-        "{}",
-        r.status
-    );
-    // The modal analysis takes it.
+    let (r, fields) = counted_run(&cfg);
+    assert_eq!(r.status, "ok");
+    let names: Vec<&str> = r.bearings.iter().map(|b| b.name.as_str()).collect();
+    assert_eq!(names, ["B1", "B2", "B3"]);
+    assert!(r
+        .bearings
+        .iter()
+        .all(|b| b.eccentricity_ratio > 0.0 && b.eccentricity_ratio < 1.0));
+    assert!(fields > 0 && fields % 3 == 0, "{fields} fields");
+    let (p, paper_fields) = counted_run(&gearsweep::config::builtin(BuiltinRig::PaperSpur));
+    assert_eq!(p.bearings.len(), 4);
+    assert_eq!(paper_fields % 4, 0, "{paper_fields} fields");
+    // The speed-sweep table keeps columns b1…b4; the linear support's are empty.
+    let t = gearsweep::sweep::export::speed_sweep_table(std::slice::from_ref(&r));
+    let col = t.columns.iter().position(|c| c == "b4_eccentricity").unwrap();
+    assert!(matches!(t.rows[0][col], gearsweep::sweep::export::Cell::Empty));
+    let col = t.columns.iter().position(|c| c == "b3_eccentricity").unwrap();
+    assert!(matches!(t.rows[0][col], gearsweep::sweep::export::Cell::Number(_)));
+    // The modal analysis takes it too.
     let m = gearsweep::shaft::rig_modes::rig_modes(&cfg, 1e9, cfg.shafts.bearing_spacing_mm, 6, 1000.0).unwrap();
     assert_eq!(m.report.frequencies_hz.len(), 6);
 }

@@ -284,10 +284,18 @@ fn load_magnitude_root(
     }
     let close = |gv: f64| gv.abs() <= 0.5 * tolerance;
     if close(glo) {
-        return Ok(Equilibrium { newton_iterations: steps, field_solves: solves, ..eq_lo });
+        return Ok(Equilibrium {
+            newton_iterations: steps,
+            field_solves: solves,
+            ..eq_lo
+        });
     }
     if close(ghi) {
-        return Ok(Equilibrium { newton_iterations: steps, field_solves: solves, ..eq_hi });
+        return Ok(Equilibrium {
+            newton_iterations: steps,
+            field_solves: solves,
+            ..eq_hi
+        });
     }
     if !(glo < 0.0 && ghi > 0.0) {
         return Err(BearingError::EquilibriumNotFound {
@@ -307,7 +315,11 @@ fn load_magnitude_root(
         let (ge, eq) = g(solver, e)?;
         steps += 1;
         if close(ge) || (hi - lo) < 1e-15 {
-            return Ok(Equilibrium { newton_iterations: steps, field_solves: solves, ..eq });
+            return Ok(Equilibrium {
+                newton_iterations: steps,
+                field_solves: solves,
+                ..eq
+            });
         }
         if ge < 0.0 {
             lo = e;

@@ -88,9 +88,17 @@ pub fn speed_sweep_figures(
     ];
     write_figure(&dir.join("dynamic_coefficient"), &[dc], 1, (1000, 650), &dc_caption).map_err(|e| anyhow!(e))?;
 
+    // The journal bearings listed (B1–B4 less the linear supports): panel/series i is
+    // the result's bearings[i], labelled by its support number b.
+    let listed: Vec<usize> = ok.first().map_or((0..4).collect(), |r| {
+        r.bearings
+            .iter()
+            .filter_map(|x| x.name.strip_prefix('B')?.parse::<usize>().ok().map(|n| n - 1))
+            .collect()
+    });
     let mut loci = Vec::new();
-    for b in 0..4 {
-        let c = ok.first().and_then(|r| r.bearings.get(b)).map(|x| {
+    for (i, &b) in listed.iter().enumerate() {
+        let c = ok.first().and_then(|r| r.bearings.get(i)).map(|x| {
             let e = x.eccentricity_ratio;
             (x.journal_position_um[0].hypot(x.journal_position_um[1])) / e.max(1e-9)
         });
@@ -109,8 +117,8 @@ pub fn speed_sweep_figures(
                     .iter()
                     .map(|r| {
                         (
-                            r.bearings[b].journal_position_um[0],
-                            r.bearings[b].journal_position_um[1],
+                            r.bearings[i].journal_position_um[0],
+                            r.bearings[i].journal_position_um[1],
                         )
                     })
                     .collect(),
@@ -130,10 +138,12 @@ pub fn speed_sweep_figures(
     write_figure(&dir.join("journal_loci"), &loci, 2, (1000, 1000), &loci_caption).map_err(|e| anyhow!(e))?;
 
     let per_bearing = |f: &dyn Fn(&CaseResult, usize) -> f64| -> Vec<Series> {
-        (0..4)
-            .map(|b| Series {
+        listed
+            .iter()
+            .enumerate()
+            .map(|(i, &b)| Series {
                 label: bearing_label(b),
-                points: ok.iter().map(|r| (r.speed_rad_s, f(r, b))).collect(),
+                points: ok.iter().map(|r| (r.speed_rad_s, f(r, i))).collect(),
                 ..Default::default()
             })
             .collect()

@@ -66,8 +66,10 @@ pub fn run(a: Args) -> Result<ExitCode> {
         for g in &r.gauges {
             head += &format!(",r_{g}");
         }
-        for b in 1..=4 {
-            head += &format!(",b{b}_x_um,b{b}_y_um");
+        // The journal bearings of the result (B1–B4; a linear support has no columns).
+        for b in &r.bearings {
+            let b = b.name.to_lowercase();
+            head += &format!(",{b}_x_um,{b}_y_um");
         }
         writeln!(f, "{head}")?;
         for h in &hist {

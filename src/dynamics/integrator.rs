@@ -336,13 +336,14 @@ impl CaseRun {
         self.active_prev = usize::MAX;
     }
 
-    fn bearing_queries(&self, level: u32) -> [BearingQuery; 4] {
+    /// The Reynolds queries of the journal bearings (slot order; a linear support sends none).
+    fn bearing_queries(&self, level: u32) -> impl Iterator<Item = BearingQuery> + '_ {
         let st = if level == 0 {
             &self.stepper
         } else {
             &self.halved[level as usize - 1]
         };
-        std::array::from_fn(|b| {
+        self.model.journal_slots().map(move |b| {
             let (ix, iy) = (12 + 2 * b, 13 + 2 * b);
             let vel = |i: usize| st.a1 * (self.y[i] - self.y_prev[i]) - self.v[i];
             BearingQuery {
@@ -363,7 +364,8 @@ impl CaseRun {
         Vec12::from_fn(|i, _| self.y[i])
     }
 
-    /// One Newton update from the backend's answers.
+    /// One Newton update from the backend's answers (`bearings`: those of the journal
+    /// slots, in slot order; a linear support's slot has zero film force and Jacobian).
     fn newton(&mut self, level: u32, bearings: &mut [Result<BearingAnswer, BearingError>], mesh: &MeshAnswer) {
         let st = if level == 0 {
             &self.stepper
@@ -382,7 +384,7 @@ impl CaseRun {
         }
         if let Some(k) = self.linear_bearings {
             // Springs about the static journal positions, carrying the static loads.
-            for (b, ans) in bearings.iter_mut().enumerate() {
+            for (b, ans) in self.model.journal_slots().zip(bearings.iter_mut()) {
                 let p0 = self.stat.journals[b];
                 let f0 = self.stat.bearing_forces[b];
                 let pos = [
@@ -396,13 +398,13 @@ impl CaseRun {
                 });
             }
         }
-        for b in 0..bearings.len() {
-            if bearings[b].is_err() {
-                let e = std::mem::replace(&mut bearings[b], Ok(BearingAnswer::default()));
+        for (k, b) in self.model.journal_slots().enumerate() {
+            if bearings[k].is_err() {
+                let e = std::mem::replace(&mut bearings[k], Ok(BearingAnswer::default()));
                 self.failed = e.err().map(DynamicsError::Bearing);
                 return;
             }
-            let ans = bearings[b].as_ref().expect("checked");
+            let ans = bearings[k].as_ref().expect("checked");
             if self.iterations % JACOBIAN_REFRESH == 0 || self.linear_bearings.is_some() {
                 self.bearing_jac[b] = (ans.dfdx, ans.dfdv);
             }
@@ -525,7 +527,7 @@ impl CaseRun {
         }
         self.acc.mesh_force_max = self.acc.mesh_force_max.max(total);
         let mut journals = Vec::with_capacity(if self.record_history { 8 } else { 0 });
-        for b in 0..4 {
+        for b in self.model.journal_slots() {
             let c = self.model.bearings[b].clearance;
             let p = [
                 self.datum_b[2 * b] + self.x[12 + 2 * b],
@@ -560,7 +562,7 @@ impl CaseRun {
         if self.failed.is_some() || !self.converged || self.step < self.window_start {
             return;
         }
-        for (b, a) in answers.iter().enumerate() {
+        for (b, a) in self.model.journal_slots().zip(answers) {
             if let Ok(a) = a {
                 self.acc.max_pressure[b] = self.acc.max_pressure[b].max(a.max_pressure);
             }
@@ -571,7 +573,7 @@ impl CaseRun {
     /// has not touched) as 2, 4, 8 substeps of dt/2, dt/4, dt/8 on this case alone
     /// (serial backend calls), then counts it as one completed step. `spent` is the
     /// Newton iterations the failed lockstep attempt took.
-    fn recover(&mut self, backend: &mut dyn Backend, case: usize, spent: usize) -> Result<(), DynamicsError> {
+    fn recover(&mut self, backend: &mut dyn Backend, slot0: usize, spent: usize) -> Result<(), DynamicsError> {
         let mut iterations = spent;
         for level in 1..=MAX_HALVINGS {
             while self.halved.len() < level as usize {
@@ -585,7 +587,7 @@ impl CaseRun {
                 self.prepare(level);
                 self.failed = None;
                 while !self.converged && self.failed.is_none() && self.iterations < self.max_newton {
-                    self.iterate_alone(backend, case, level);
+                    self.iterate_alone(backend, slot0, level);
                 }
                 iterations += self.iterations;
                 if !self.converged || self.failed.is_some() {
@@ -614,10 +616,13 @@ impl CaseRun {
         }))
     }
 
-    fn iterate_alone(&mut self, backend: &mut dyn Backend, case: usize, level: u32) {
-        let q = self.bearing_queries(level);
-        let slots: Vec<usize> = (0..4).map(|b| 4 * case + b).collect();
-        let mut out: Vec<Result<BearingAnswer, BearingError>> = (0..4).map(|_| Ok(BearingAnswer::default())).collect();
+    /// One Newton iteration of this case alone; its journal bearings sit in the backend
+    /// slots from `slot0` on.
+    fn iterate_alone(&mut self, backend: &mut dyn Backend, slot0: usize, level: u32) {
+        let q: Vec<BearingQuery> = self.bearing_queries(level).collect();
+        let slots: Vec<usize> = (slot0..slot0 + q.len()).collect();
+        let mut out: Vec<Result<BearingAnswer, BearingError>> =
+            q.iter().map(|_| Ok(BearingAnswer::default())).collect();
         let mut mesh = [MeshAnswer::default()];
         backend.evaluate(
             &slots,
@@ -672,7 +677,9 @@ impl CaseRun {
         let f_static = self.model.mesh.design_force() / self.model.mesh.geometry.base_helix_angle.cos();
         let a = self.model.mesh.geometry.operating_pressure_angle;
         let dir = [a.sin(), a.cos()];
-        let bearings = (0..4)
+        let bearings = self
+            .model
+            .journal_slots()
             .map(|b| {
                 let f = self.stat.bearing_forces[b];
                 let mag = f[0].hypot(f[1]);
@@ -800,17 +807,18 @@ pub fn run_batch(
             }
         }
     }
-    // Bearing slots in case order; a case that failed to build keeps placeholder slots.
-    if let Some(first) = runs.iter().flatten().next() {
-        let placeholder = first.model.bearings.to_vec();
-        let bearings: Vec<crate::bearing::Bearing> = runs
-            .iter()
-            .flat_map(|r| {
-                r.as_ref()
-                    .map(|c| c.model.bearings.to_vec())
-                    .unwrap_or_else(|| placeholder.clone())
-            })
-            .collect();
+    // Bearing slots in case order: the journal bearings of each case from its
+    // `slot0[i]` on (4 i on rigs of four journal bearings); a case that failed to build,
+    // and a linear support, have none.
+    let mut slot0 = Vec::with_capacity(runs.len());
+    let mut bearings: Vec<crate::bearing::Bearing> = Vec::with_capacity(4 * runs.len());
+    for r in &runs {
+        slot0.push(bearings.len());
+        if let Some(c) = r {
+            bearings.extend(c.model.journal_slots().map(|b| c.model.bearings[b].clone()));
+        }
+    }
+    if !bearings.is_empty() {
         if let Err(e) = backend.set_bearings(&bearings) {
             let err = DynamicsError::Bearing(e);
             return specs
@@ -852,8 +860,9 @@ pub fn run_batch(
             queries.clear();
             for &i in &idx {
                 let c = runs[i].as_ref().expect("listed");
-                slots.extend((0..4).map(|b| 4 * i + b));
+                let q0 = queries.len();
                 queries.extend(c.bearing_queries(0));
+                slots.extend(slot0[i]..slot0[i] + queries.len() - q0);
             }
             answers.clear();
             answers.resize_with(queries.len(), || Ok(BearingAnswer::default()));
@@ -883,9 +892,17 @@ pub fn run_batch(
                     }
                 }
             }
+            // Each case's answers: as many as it has journal bearings.
+            let mut chunks: Vec<&mut [Result<BearingAnswer, BearingError>]> = Vec::with_capacity(listed.len());
+            let mut rest = answers.as_mut_slice();
+            for c in &listed {
+                let (head, tail) = rest.split_at_mut(c.model.journal_slots().count());
+                chunks.push(head);
+                rest = tail;
+            }
             listed
                 .par_iter_mut()
-                .zip(answers.par_chunks_mut(4))
+                .zip(chunks.par_iter_mut())
                 .zip(mesh_a.par_iter())
                 .for_each(|((c, ans), m)| {
                     c.newton(0, ans, m);
@@ -904,7 +921,7 @@ pub fn run_batch(
             if needs {
                 let c = runs[i].as_mut().expect("checked");
                 let spent = c.iterations;
-                if let Err(e) = c.recover(backend, i, spent) {
+                if let Err(e) = c.recover(backend, slot0[i], spent) {
                     errors[i] = Some(e);
                     runs[i] = None;
                 }

@@ -1,5 +1,6 @@
 //! One case of the coupled model (paper eq. 1): the assembled rig, its linear
-//! matrices, the external forces, the mesh element and the four journal bearings.
+//! matrices, the external forces, the mesh element and the four main supports (journal
+//! bearings, or linear supports in the linear part: see [`CaseModel::journal`]).
 
 use super::DynamicsError;
 use crate::bearing::{Bearing, Lubricant};
@@ -43,16 +44,24 @@ pub struct CaseModel {
     pub mass: DMatrix<f64>,
     /// K_S + K_C (the mesh and the bearings are nonlinear and kept apart).
     pub stiffness: DMatrix<f64>,
-    /// K_C alone (for the −K_C X_R term).
+    /// K_C alone (for the −K_C X_R term), with the linear main supports' springs.
     pub stiffness_couplings: DMatrix<f64>,
-    /// C (modal damping of the shaft–gear–mesh subsystem) + Ω₁ G (gyroscopic).
+    /// C (modal damping of the shaft–gear–mesh subsystem, dampers of the linear and
+    /// extra supports) + Ω₁ G (gyroscopic).
     pub damping: DMatrix<f64>,
     /// Constant external forces: motor and brake torques, weights (N, N·m).
     pub forces: DVector<f64>,
     /// Global DOFs: 12 of the mesh element, then (u_x, u_y) of bearings 1–4.
     pub nonlinear_dofs: [usize; NONLINEAR_DOFS],
-    /// The four bearings (grooves opposite their static loads once known).
+    /// The four bearings (grooves opposite their static loads once known); at a linear
+    /// main support a nominal bearing that is never evaluated.
     pub bearings: [Bearing; 4],
+    /// Which of supports 1–4 (B1, B2 pinion, B3, B4 gear) are journal bearings
+    /// (Reynolds every step). The others are linear bearings (`shafts.*.supports`):
+    /// their stiffness is in K_C and their damping in C, like an extra support at the
+    /// bearing station; their slot sends no Reynolds query (zero film force and
+    /// Jacobian), and the outputs list only the journal bearings.
+    pub journal: [bool; 4],
     /// Journal speeds of bearings 1–4 (rad/s, signed).
     pub bearing_speeds: [f64; 4],
     /// Lubricant.
@@ -78,22 +87,6 @@ impl CaseModel {
                 rule: "the dynamic run needs a pinion speed > 0".into(),
             });
         }
-        for (key, sc) in [("pinion", &cfg.shafts.pinion), ("gear", &cfg.shafts.gear)] {
-            if let Some(j) = sc
-                .supports
-                .iter()
-                .position(|x| matches!(x, crate::config::Support::Linear(_)))
-            {
-                return Err(DynamicsError::Model(
-                    crate::config::ConfigError::invalid(
-                        format!("shafts.{key}.supports[{j}].kind"),
-                        "linear",
-                        "a linear main support is not yet supported by the dynamic run (the journal-bearing batch expects four journal bearings); `gearsweep modes` takes it, and an extra support (`extra_supports`) works in the run",
-                    )
-                    .into(),
-                ));
-            }
-        }
         let rig = Rig::from_config(cfg)?;
         let mesh = MeshModel::new(cfg, torque).map_err(crate::Error::from)?;
         let (kbar, _) = mesh.averaged_matrices(64).map_err(crate::Error::from)?;
@@ -113,7 +106,16 @@ impl CaseModel {
         for e in rig.shafts.iter().flat_map(|s| &s.extra_supports) {
             e.add_damping(&mut damping);
         }
-        let stiffness = &rig.stiffness_shafts + &rig.stiffness_couplings;
+        // Linear main supports: ground springs in K_C and dampers in C, as the extra
+        // supports (not in the modal subsystem above: they stand where journal bearings
+        // would, which are not in it either).
+        let mut stiffness_couplings = rig.stiffness_couplings.clone();
+        for l in rig.shafts.iter().flat_map(|s| s.main_supports.iter().flatten()) {
+            l.add_stiffness(&mut stiffness_couplings);
+            l.add_damping(&mut damping);
+        }
+        let journal: [bool; 4] = std::array::from_fn(|b| rig.shafts[b / 2].main_supports[b % 2].is_none());
+        let stiffness = &rig.stiffness_shafts + &stiffness_couplings;
 
         // External forces: motor torque T1 = C_r z1/z2 (+z), brake torque +C_r on the
         // gear line (it turns towards −z), weights −g M 1_y.
@@ -144,8 +146,20 @@ impl CaseModel {
         let a = mesh.geometry.operating_pressure_angle;
         let d = [a.sin(), a.cos()];
         let make = |i: usize, load: [f64; 2]| -> Result<Bearing, DynamicsError> {
-            let bc = cfg.bearings.journal(i / 2);
             let angle = load[1].atan2(load[0]) + std::f64::consts::PI;
+            if !journal[i] {
+                // Never evaluated: any valid geometry (D 100 mm, L 50 mm, c 100 µm).
+                return Ok(Bearing::new(
+                    format!("{} (linear support)", bearing_name(i)),
+                    0.1,
+                    0.05,
+                    1e-4,
+                    angle,
+                    0.0,
+                    0.0,
+                )?);
+            }
+            let bc = cfg.bearings.journal(i / 2);
             Ok(Bearing::from_config(bearing_name(i), bc, angle)?)
         };
         let bearings = [
@@ -158,7 +172,7 @@ impl CaseModel {
         let lubricant = Lubricant::from_config(&cfg.lubricant)?;
         Ok(CaseModel {
             config: cfg.clone(),
-            stiffness_couplings: rig.stiffness_couplings.clone(),
+            stiffness_couplings,
             mass: rig.mass.clone(),
             rig,
             mesh,
@@ -167,6 +181,7 @@ impl CaseModel {
             forces,
             nonlinear_dofs,
             bearings,
+            journal,
             bearing_speeds: [speed, speed, gear_speed, gear_speed],
             lubricant,
             speed,
@@ -198,6 +213,11 @@ impl CaseModel {
         ] {
             *m = empty();
         }
+    }
+
+    /// The journal-bearing slots (0–3) in order: those the backend evaluates.
+    pub fn journal_slots(&self) -> impl Iterator<Item = usize> + '_ {
+        (0..4).filter(|&b| self.journal[b])
     }
 
     /// Mesh period (s).

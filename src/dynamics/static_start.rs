@@ -8,8 +8,8 @@
 
 use super::model::CaseModel;
 use super::DynamicsError;
-use crate::bearing::{static_equilibrium, thermal_equilibrium, Bearing, EquilibriumOptions, ReynoldsSolver};
 use crate::bearing::{film_limit, Method, ThermalOptions, DEFAULT_NODES};
+use crate::bearing::{static_equilibrium, thermal_equilibrium, Bearing, EquilibriumOptions, ReynoldsSolver};
 use crate::gear::MeshModel;
 use nalgebra::{DMatrix, DVector, SMatrix, SVector};
 
@@ -61,8 +61,11 @@ fn solvers(bearings: &[Bearing; 4]) -> Result<Vec<ReynoldsSolver>, DynamicsError
 
 /// Solves K x = f + Σ E_b F_b(x_R,b + x_b) for x with the bearings' nonlinear forces,
 /// by condensation on the 8 bearing DOFs and Newton. Returns x and the bearing forces.
+/// A slot that is not a journal bearing (`journal[b]` false: a linear support, whose
+/// spring is in K) has no film force: only the split stiffness is taken back there.
 #[allow(clippy::too_many_arguments)]
 fn solve_static(
+    journal: &[bool; 4],
     k_lu: &nalgebra::LU<f64, nalgebra::Dyn, nalgebra::Dyn>,
     f: &DVector<f64>,
     bdofs: &[usize; 8],
@@ -86,11 +89,14 @@ fn solve_static(
         None => {
             // Stiff linear bearings first, then each journal at its own equilibrium.
             // G already contains the split stiffness k₀; add the rest of kb.
+            // At a linear support kb = 0: its spring is in K already, so its y is exact.
             let kb = 1e9;
-            let a = SMatrix::<f64, 8, 8>::identity() + g * (kb - BEARING_SPLIT);
+            let kb_of = |i: usize| if journal[i / 2] { kb } else { 0.0 };
+            let a = SMatrix::<f64, 8, 8>::identity()
+                + g * SMatrix::<f64, 8, 8>::from_diagonal(&SVector::from_fn(|i, _| kb_of(i) - BEARING_SPLIT));
             let ys = a.lu().solve(&y_lin).ok_or(DynamicsError::Singular)?;
-            let mut y0 = SVector::<f64, 8>::zeros();
-            for b in 0..4 {
+            let mut y0 = ys;
+            for b in (0..4).filter(|&b| journal[b]) {
                 let load = [kb * ys[2 * b], kb * ys[2 * b + 1]];
                 let eq = static_equilibrium(
                     &mut solvers[b],
@@ -111,6 +117,14 @@ fn solve_static(
         let mut fb = SVector::<f64, 8>::zeros();
         let mut jf = SMatrix::<f64, 8, 8>::zeros();
         for b in 0..4 {
+            if !journal[b] {
+                // No film: F_b = 0, so only k₀ y of the split remains.
+                fb[2 * b] = BEARING_SPLIT * y[2 * b];
+                fb[2 * b + 1] = BEARING_SPLIT * y[2 * b + 1];
+                jf[(2 * b, 2 * b)] = BEARING_SPLIT;
+                jf[(2 * b + 1, 2 * b + 1)] = BEARING_SPLIT;
+                continue;
+            }
             let pos = [datum_b[2 * b] + y[2 * b], datum_b[2 * b + 1] + y[2 * b + 1]];
             let s = solvers[b].force(pos, [0.0, 0.0], omega[b], mu[b])?;
             let c = solvers[b].bearing().clearance;
@@ -144,7 +158,7 @@ fn solve_static(
         // both 95 % of the clearance and half-way from the journal to the wall is
         // halved until it does not (a guard on the way, never on the answer).
         let mut scale: f64 = 1.0;
-        for b in 0..4 {
+        for b in (0..4).filter(|&b| journal[b]) {
             let c = solvers[b].bearing().clearance;
             let now = (datum_b[2 * b] + y[2 * b]).hypot(datum_b[2 * b + 1] + y[2 * b + 1]) / c;
             let limit = 0.95f64.max(now + 0.5 * (1.0 - now));
@@ -237,7 +251,7 @@ pub fn static_start(model: &mut CaseModel) -> Result<StaticState, DynamicsError>
         }
         let lu = k.lu();
         let datum_b: SVector<f64, 8> = SVector::from_fn(|i, _| datum_x[bdofs[i]]);
-        let (x, forces) = solve_static(&lu, &f, &bdofs, &datum_b, &mut sol, &omega, &mu, start)?;
+        let (x, forces) = solve_static(&model.journal, &lu, &f, &bdofs, &datum_b, &mut sol, &omega, &mu, start)?;
         let journals: [[f64; 2]; 4] = std::array::from_fn(|b| {
             [
                 datum_b[2 * b] + x[bdofs[2 * b]],
@@ -248,7 +262,14 @@ pub fn static_start(model: &mut CaseModel) -> Result<StaticState, DynamicsError>
         if !grooves_set {
             // Grooves opposite the actual static loads, then start over.
             grooves_set = true;
-            for (bearing, f) in model.bearings.iter_mut().zip(&forces) {
+            for (bearing, f) in model
+                .bearings
+                .iter_mut()
+                .zip(&forces)
+                .zip(model.journal)
+                .filter(|x| x.1)
+                .map(|x| x.0)
+            {
                 // The load on the journal is −(film force); the groove sits opposite it.
                 bearing.groove_angle = (-f[1]).atan2(-f[0]) + std::f64::consts::PI;
             }
@@ -258,7 +279,7 @@ pub fn static_start(model: &mut CaseModel) -> Result<StaticState, DynamicsError>
         }
         // Thermal equilibrium of each bearing under its load.
         let mut change: f64 = 0.0;
-        for b in 0..4 {
+        for b in (0..4).filter(|&b| model.journal[b]) {
             let (chi, supply) = model.thermal_inputs(b);
             let load = [-forces[b][0], -forces[b][1]];
             let mut s = sol[b].clone();
@@ -300,16 +321,27 @@ pub fn static_start(model: &mut CaseModel) -> Result<StaticState, DynamicsError>
         f[*d] += fbar[i];
     }
     let datum_b: SVector<f64, 8> = SVector::from_fn(|i, _| datum_x[bdofs[i]]);
-    let (x, forces) = solve_static(&k.lu(), &f, &bdofs, &datum_b, &mut sol, &omega, &mu, start)?;
+    let (x, forces) = solve_static(
+        &model.journal,
+        &k.lu(),
+        &f,
+        &bdofs,
+        &datum_b,
+        &mut sol,
+        &omega,
+        &mu,
+        start,
+    )?;
     let journals: [[f64; 2]; 4] = std::array::from_fn(|b| {
         [
             datum_b[2 * b] + x[bdofs[2 * b]],
             datum_b[2 * b + 1] + x[bdofs[2 * b + 1]],
         ]
     });
+    // A linear support has no film: ε 0 and an infinite film (never limiting).
     let mut eccentricities = [0.0; 4];
-    let mut min_film = [0.0; 4];
-    for b in 0..4 {
+    let mut min_film = [f64::INFINITY; 4];
+    for b in (0..4).filter(|&b| model.journal[b]) {
         let s = sol[b].force(journals[b], [0.0, 0.0], omega[b], mu[b])?;
         eccentricities[b] = s.eccentricity_ratio;
         min_film[b] = s.min_film_thickness;
@@ -335,7 +367,7 @@ pub fn static_start(model: &mut CaseModel) -> Result<StaticState, DynamicsError>
 /// naming the bearing furthest below its limit.
 fn check_film(model: &CaseModel, eccentricities: &[f64; 4], min_film: &[f64; 4]) -> Result<(), DynamicsError> {
     let mut worst: Option<(f64, DynamicsError)> = None;
-    for b in 0..4 {
+    for b in (0..4).filter(|&b| model.journal[b]) {
         let side = if b < 2 { "pinion" } else { "gear" };
         let bc = model.config.bearings.journal(b / 2);
         let (limit_um, source_note) = match bc.min_film_thickness_um {

@@ -162,7 +162,8 @@ pub fn results_table(dir: &Path) -> Result<Table, SweepError> {
 pub(crate) const FIXED: [&str; 6] = ["case_id", "index", "status", "failure_reason", "backend", "wall_time_s"];
 
 /// The table of `gearsweep speed-sweep`'s `results.csv`: one row per speed, per-gauge
-/// dynamic coefficients and per-bearing operating points (`b1_…` to `b4_…`).
+/// dynamic coefficients and per-bearing operating points (`b1_…` to `b4_…`, empty at a
+/// linear support).
 pub fn speed_sweep_table(results: &[CaseResult]) -> Table {
     let gauges = results.first().map(|r| r.gauges.len()).unwrap_or_default();
     let mut columns: Vec<String> = [
@@ -205,8 +206,10 @@ pub fn speed_sweep_table(results: &[CaseResult]) -> Table {
             ];
             row.extend(r.dynamic_coefficient.iter().map(|&v| n(v)));
             row.extend([n(r.dte_rms_um), n(r.dte_peak_to_peak_um), n(r.mesh_force_factor)]);
-            for b in 0..4 {
-                match r.bearings.get(b) {
+            // By name: a linear support (no journal bearing) leaves its columns empty.
+            for b in 1..=4 {
+                let name = format!("B{b}");
+                match r.bearings.iter().find(|x| x.name == name) {
                     Some(x) => row.extend(
                         [
                             x.eccentricity_ratio,
