@@ -306,10 +306,7 @@ fn short(v: &Value) -> String {
             if x != 0.0 && (x.abs() >= 1e5 || x.abs() < 1e-3) {
                 format!("{x:.4e}")
             } else {
-                format!("{:.6}", x)
-                    .trim_end_matches('0')
-                    .trim_end_matches('.')
-                    .to_string()
+                format!("{:.6}", x).trim_end_matches('0').trim_end_matches('.').to_string()
             }
         }
         Value::Null => "null".into(),
@@ -340,11 +337,7 @@ fn read_calibration(dir: &Path) -> Result<Report, SweepError> {
         ),
         (
             "tool".into(),
-            format!(
-                "{} {}",
-                m["tool"].as_str().unwrap_or("?"),
-                m["version"].as_str().unwrap_or("?")
-            ),
+            format!("{} {}", m["tool"].as_str().unwrap_or("?"), m["version"].as_str().unwrap_or("?")),
         ),
         ("backend".into(), rep["backend"].as_str().unwrap_or("?").to_string()),
         ("wall time".into(), format!("{:.1} s", num(&rep["wall_s"]))),
@@ -377,11 +370,7 @@ fn read_calibration(dir: &Path) -> Result<Report, SweepError> {
                 short(&p["value"]),
                 short(&p["min"]),
                 short(&p["max"]),
-                if p["at_bound"].as_bool() == Some(true) {
-                    " (at a bound)"
-                } else {
-                    ""
-                }
+                if p["at_bound"].as_bool() == Some(true) { " (at a bound)" } else { "" }
             ),
         ));
         if let Some(w) = p["identifiability"]["warning"].as_str() {
@@ -390,11 +379,7 @@ fn read_calibration(dir: &Path) -> Result<Report, SweepError> {
     }
     for t in rep["targets"].as_array().into_iter().flatten() {
         let o = &t["outcome"];
-        let measured = if t["value"].is_null() {
-            short(&t["values"])
-        } else {
-            short(&t["value"])
-        };
+        let measured = if t["value"].is_null() { short(&t["values"]) } else { short(&t["value"]) };
         facts.push((
             format!("misfit {} at {}", t["target"].as_str().unwrap_or("?"), t["at"]),
             format!(
@@ -402,11 +387,7 @@ fn read_calibration(dir: &Path) -> Result<Report, SweepError> {
                 short(&t["tolerance"]),
                 short(&o["simulated"]),
                 short(&o["residuals"]),
-                if o["modal"].as_bool() == Some(true) {
-                    "modal"
-                } else {
-                    "dynamic"
-                }
+                if o["modal"].as_bool() == Some(true) { "modal" } else { "dynamic" }
             ),
         ));
     }
@@ -433,12 +414,7 @@ fn read_calibration(dir: &Path) -> Result<Report, SweepError> {
                 c["generation"].as_u64().unwrap_or(0),
                 c["index"].as_u64().unwrap_or(0)
             ),
-            status: if failure.is_none() && misfit.is_finite() {
-                "ok"
-            } else {
-                "failed"
-            }
-            .into(),
+            status: if failure.is_none() && misfit.is_finite() { "ok" } else { "failed" }.into(),
             inputs: Vec::new(),
             outputs: (0..params.len())
                 .map(|i| values.get(i).copied().unwrap_or(f64::NAN))

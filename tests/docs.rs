@@ -342,10 +342,7 @@ fn inline_commands(path: &Path) -> Vec<(String, String)> {
         let span = &rest[a + 1..a + 1 + b];
         if span.starts_with("gearsweep ") && !span.contains("\n\n") {
             let line = prose[..offset + a].matches('\n').count() + 1;
-            out.push((
-                format!("{file}:{line}"),
-                span.split_whitespace().collect::<Vec<_>>().join(" "),
-            ));
+            out.push((format!("{file}:{line}"), span.split_whitespace().collect::<Vec<_>>().join(" ")));
         }
         offset += a + b + 2;
         rest = &rest[a + b + 2..];
@@ -379,17 +376,7 @@ fn shortening(cmd: &str, words: &[String]) -> Vec<String> {
             }
         }
         "speed-sweep" => {
-            v.extend([
-                "--mesh-periods",
-                "2",
-                "--from",
-                "50",
-                "--to",
-                "60",
-                "--step",
-                "10",
-                "--no-plots",
-            ]);
+            v.extend(["--mesh-periods", "2", "--from", "50", "--to", "60", "--step", "10", "--no-plots"]);
             if !has("--out") {
                 v.extend(["--out", "out"]);
             }
@@ -421,23 +408,16 @@ fn every_inline_command_of_the_prose_runs_or_says_why_not() {
             let placeholder = |x: &String| {
                 x.chars().any(|c| "[]|…".contains(c))
                     || (x.chars().next().is_some_and(|c| c.is_ascii_uppercase())
-                        && x.chars()
-                            .filter(|c| c.is_ascii_alphabetic())
-                            .all(|c| c.is_ascii_uppercase()))
+                        && x.chars().filter(|c| c.is_ascii_alphabetic()).all(|c| c.is_ascii_uppercase()))
                     || x.starts_with("FILE")
             };
             // A flag at the end that takes a value shows the flag, not a command line.
             let dangling = w.last().is_some_and(|x| x.starts_with("--"))
                 && ["--history", "--out", "--spacing-mm"].contains(&w.last().unwrap().as_str());
-            let bare_needs_args = w.len() == 1
-                && ["bearing", "import", "merge", "export", "plot", "report", "rexs-export"].contains(&sub.as_str());
+            let bare_needs_args = w.len() == 1 && ["bearing", "import", "merge", "export", "plot", "report", "rexs-export"].contains(&sub.as_str());
             let (code, help, err) = gearsweep(&[&sub, "--help"]);
             assert_eq!(code, 0, "{at}: `{cmd}`: no command `{sub}`: {err}");
-            for flag in w
-                .iter()
-                .flat_map(|x| x.split(['[', ']', '|', '\\']))
-                .filter(|f| f.starts_with("--"))
-            {
+            for flag in w.iter().flat_map(|x| x.split(['[', ']', '|', '\\'])).filter(|f| f.starts_with("--")) {
                 assert!(help.contains(flag), "{at}: `{cmd}`: `gearsweep {sub}` has no {flag}");
             }
             if INLINE_NOT_RUN.iter().any(|(c, _)| *c == cmd) {
@@ -472,9 +452,7 @@ fn every_inline_command_of_the_prose_runs_or_says_why_not() {
         }
     }
     assert!(ran >= 15 && synopses >= 15, "ran {ran}, synopses {synopses}");
-    eprintln!(
-        "inline doc commands: {ran} run, {synopses} synopses checked against --help, {skipped} not run (with reasons)"
-    );
+    eprintln!("inline doc commands: {ran} run, {synopses} synopses checked against --help, {skipped} not run (with reasons)");
 }
 
 #[test]
@@ -493,10 +471,7 @@ fn the_bearing_stiffness_table_matches_the_binary() {
     let rigid_path = scratch.join("rigid-disk.json");
     std::fs::write(&rigid_path, rigid.to_string()).unwrap();
     let rows = [
-        (
-            "| K̄_M (0.45 c_γα), shaft-element gear bodies |",
-            "configs/paper-spur.json".to_string(),
-        ),
+        ("| K̄_M (0.45 c_γα), shaft-element gear bodies |", "configs/paper-spur.json".to_string()),
         ("| K̄_M, rigid-disk gear bodies |", rigid_path.display().to_string()),
     ];
     for (label, cfg) in rows {

@@ -179,28 +179,21 @@ fn a_failing_case_does_not_stop_the_batch() {
     let r = run(&c, &[2.0, 300.0]);
     let why = &r[0].status;
     assert!(why.starts_with("failed:") && why.contains("film too thin"), "{why}");
-    assert!(
-        why.contains("limit 3.36 µm") && why.contains("key bearings.gear.min_film_thickness_um"),
-        "{why}"
-    );
+    assert!(why.contains("limit 3.36 µm") && why.contains("key bearings.gear.min_film_thickness_um"), "{why}");
     assert!(why.contains("bearing `B4`") && why.contains("h_min = 1.9"), "{why}");
     assert_eq!(r[1].status, "ok");
     assert!(r[1].steps > 0);
     // The equilibrium is the solver's answer, not its failure: with a 1 µm limit (a
     // lapped journal in a honed bush) the same case runs, every film within the limits
     // 1 µm < h_min = c(1 − ε) < 3.36 µm (c: 75 µm pinion, 55 µm gear; 1e-6 relative).
-    c.bearings.pinion.min_film_thickness_um = Some(1.0);
-    c.bearings.gear.min_film_thickness_um = Some(1.0);
+    c.bearings.pinion.as_mut().unwrap().min_film_thickness_um = Some(1.0);
+    c.bearings.gear.as_mut().unwrap().min_film_thickness_um = Some(1.0);
     let r = run(&c, &[2.0]).remove(0);
     assert_eq!(r.status, "ok");
     for (b, cl) in r.bearings.iter().zip([75.0, 75.0, 55.0, 55.0]) {
         let h = b.min_film_thickness_um;
         assert!(h > 1.0 && h < limit, "{}: {h} µm", b.name);
-        assert!(
-            (h / (cl * (1.0 - b.eccentricity_ratio)) - 1.0).abs() < 1e-6,
-            "{}: {h} µm",
-            b.name
-        );
+        assert!((h / (cl * (1.0 - b.eccentricity_ratio)) - 1.0).abs() < 1e-6, "{}: {h} µm", b.name);
     }
 }
 
@@ -215,8 +208,8 @@ fn light_load_on_a_large_clearance_finds_its_equilibrium() {
     c.simulation.mesh_periods = 4;
     c.simulation.output_periods = 2;
     c.operating.torque_n_m = 128.866922792;
-    c.bearings.gear.radial_clearance_um = 103.834143071;
-    c.bearings.pinion.radial_clearance_um = 134.182826794;
+    c.bearings.gear.as_mut().unwrap().radial_clearance_um = 103.834143071;
+    c.bearings.pinion.as_mut().unwrap().radial_clearance_um = 134.182826794;
     c.lubricant.supply_temperature_c = 71.5140932926;
     c.shafts.bearing_spacing_mm = 507.68386296;
     c.gears.misalignment.deviation_mrad = 0.278272983422;
@@ -226,12 +219,7 @@ fn light_load_on_a_large_clearance_finds_its_equilibrium() {
     let r = run(&c, &[105.698750698]).remove(0);
     assert_eq!(r.status, "ok");
     for b in &r.bearings {
-        assert!(
-            b.eccentricity_ratio < 0.8 && b.min_film_thickness_um > 20.0,
-            "{}: ε {}",
-            b.name,
-            b.eccentricity_ratio
-        );
+        assert!(b.eccentricity_ratio < 0.8 && b.min_film_thickness_um > 20.0, "{}: ε {}", b.name, b.eccentricity_ratio);
     }
 }
 

@@ -392,10 +392,11 @@ fn plausibility_rules_each_warn_and_err() {
     // The minimum-film limit of the static start lies in (0, c): at or above the
     // clearance no equilibrium could pass it.
     let mut c = base.clone();
-    c.bearings.gear.min_film_thickness_um = Some(c.bearings.gear.radial_clearance_um);
+    let gear = c.bearings.gear.as_mut().unwrap();
+    gear.min_film_thickness_um = Some(gear.radial_clearance_um);
     let e = c.validate().unwrap_err();
     assert_eq!(e.key(), "bearings.gear.min_film_thickness_um", "{e}");
-    c.bearings.gear.min_film_thickness_um = Some(2.0);
+    c.bearings.gear.as_mut().unwrap().min_film_thickness_um = Some(2.0);
     assert!(c.validate().is_ok());
 }
 

@@ -172,39 +172,20 @@ fn a_calibration_directory_has_a_report_too() {
     let p = d.join("spec.json");
     std::fs::write(&p, spec.to_string()).unwrap();
     let out = d.join("out");
-    let (code, _, err) = gearsweep(&[
-        "calibrate",
-        p.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--quiet",
-    ]);
+    let (code, _, err) = gearsweep(&["calibrate", p.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"]);
     assert_eq!(code, 0, "{err}");
     let (code, _, err) = gearsweep(&["report", out.to_str().unwrap()]);
     assert_eq!(code, 0, "{err}");
     let page = out.join("report.html");
     let html = std::fs::read_to_string(&page).unwrap();
-    let candidates = std::fs::read_to_string(out.join("candidates.jsonl"))
-        .unwrap()
-        .lines()
-        .count();
+    let candidates = std::fs::read_to_string(out.join("candidates.jsonl")).unwrap().lines().count();
     assert!(candidates >= 4);
-    assert_eq!(
-        html.matches("<tr id=\"case-").count(),
-        candidates,
-        "one row per candidate"
-    );
+    assert_eq!(html.matches("<tr id=\"case-").count(), candidates, "one row per candidate");
     assert!(html.contains("gearsweep calibrate `report-calibration`"));
-    assert!(
-        html.contains("misfit top_critical_speed_rad_s at"),
-        "the misfit per target"
-    );
+    assert!(html.contains("misfit top_critical_speed_rad_s at"), "the misfit per target");
     assert!(html.contains("answer shafts.pinion.coupling.machine_inertia_kg_m2"));
     for fig in ["convergence.svg", "runups.svg"] {
-        assert!(
-            html.contains(&format!("<figcaption>{fig}</figcaption>")),
-            "{fig} inline"
-        );
+        assert!(html.contains(&format!("<figcaption>{fig}</figcaption>")), "{fig} inline");
     }
     for bad in ["src=\"http", "href=\"http", "<link", "@import", "url(http"] {
         assert!(!html.contains(bad), "the page loads `{bad}…`");
@@ -218,14 +199,7 @@ fn a_calibration_directory_has_a_report_too() {
     };
     let url = format!("file://{}#selftest", page.canonicalize().unwrap().display());
     let out = Command::new(browser)
-        .args([
-            "--headless",
-            "--no-sandbox",
-            "--disable-gpu",
-            "--enable-logging=stderr",
-            "--virtual-time-budget=5000",
-            "--dump-dom",
-        ])
+        .args(["--headless", "--no-sandbox", "--disable-gpu", "--enable-logging=stderr", "--virtual-time-budget=5000", "--dump-dom"])
         .arg(&url)
         .output()
         .unwrap();
@@ -236,13 +210,7 @@ fn a_calibration_directory_has_a_report_too() {
     assert!(!log.contains("Uncaught"), "console errors:\n{log}");
     let shot = d.join("report.png");
     let _ = Command::new(browser)
-        .args([
-            "--headless",
-            "--no-sandbox",
-            "--disable-gpu",
-            "--hide-scrollbars",
-            "--window-size=1200,1400",
-        ])
+        .args(["--headless", "--no-sandbox", "--disable-gpu", "--hide-scrollbars", "--window-size=1200,1400"])
         .arg(format!("--screenshot={}", shot.display()))
         .arg(url.trim_end_matches("#selftest"))
         .output()

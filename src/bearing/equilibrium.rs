@@ -252,13 +252,13 @@ fn load_magnitude_root(
     // Bracket: halve ε down from 0.5 or step it towards the wall (1 − ε halved).
     let (mut lo, mut hi) = (0.5, 0.5);
     let (mut glo, mut eq_lo) = g(solver, lo)?;
-    let (mut ghi, mut eq_hi) = (glo, eq_lo.clone());
+    let (mut ghi, mut eq_hi) = (glo, eq_lo);
     let mut steps = 1usize;
     if glo > 0.0 {
         while ghi > 0.0 && glo > 0.0 {
             hi = lo;
             ghi = glo;
-            eq_hi = eq_lo.clone();
+            eq_hi = eq_lo;
             lo *= 0.5;
             if lo < 1e-9 {
                 break;
@@ -270,7 +270,7 @@ fn load_magnitude_root(
         while ghi < 0.0 {
             lo = hi;
             glo = ghi;
-            eq_lo = eq_hi.clone();
+            eq_lo = eq_hi;
             if hi >= MAX_BRACKET_ECCENTRICITY {
                 return Err(BearingError::JournalTouchesBearing {
                     bearing: solver.bearing().name.clone(),

@@ -411,11 +411,7 @@ fn dry_run(
         let t = Instant::now();
         let _ = run_batch(&specs, b.as_mut(), &RunOptions::default());
         if std::env::var_os("GEARSWEEP_DRY_RUN_TRACE").is_some() {
-            eprintln!(
-                "dry run: pass {pass}, {} cases at {p} periods: {:.3} s",
-                specs.len(),
-                t.elapsed().as_secs_f64()
-            );
+            eprintln!("dry run: pass {pass}, {} cases at {p} periods: {:.3} s", specs.len(), t.elapsed().as_secs_f64());
         }
         if pass > 0 {
             times.push(t.elapsed().as_secs_f64());
