@@ -187,7 +187,8 @@ class Result(Record):
     as keys and attributes, and with ``history=True`` the time history of the output
     window as NumPy arrays in :attr:`history`: ``time_s``, ``mesh_position`` (mesh
     periods), ``dte_um``, ``mesh_force_n`` (1-D), ``root_stress_ratio`` (steps × gauges)
-    and ``journals_um`` (steps × 8: x, y of bearings 1–4)."""
+    and ``journals_um`` (steps × 2 per journal bearing: x, y of the listed ``bearings``,
+    B1–B4 on the paper's rigs)."""
 
     history: Optional[Dict[str, np.ndarray]]
 
