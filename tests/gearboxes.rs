@@ -899,3 +899,55 @@ fn mixed_journal_and_linear_supports_run_and_list_the_journal_bearings() {
     let m = gearsweep::shaft::rig_modes::rig_modes(&cfg, 1e9, cfg.shafts.bearing_spacing_mm, 6, 1000.0).unwrap();
     assert_eq!(m.report.frequencies_hz.len(), 6);
 }
+
+#[test]
+fn pinion_on_its_linearised_journal_bearings_gives_the_journal_dynamic_coefficient() {
+    // Source: small-motion linearisation (Lund): about its static point a journal
+    // bearing acts on the journal as F ≈ F₀ − K (x − x₀) − C ẋ with K, C its linearised
+    // coefficients (`bearing::linear_coefficients`, as `gearsweep bearing` prints them).
+    // The pinion's two journal bearings replaced by linear supports of their own K and
+    // C at the static point of each speed give the same dynamic response (measured:
+    // within 0.11 % at 300 and 550 rad/s). Tolerance 0.5 %: the linear supports are springs about the bore centre (F = −K x, not about
+    // x₀ with the preload F₀), so the pinion line's static position and the mesh's
+    // operating centre distance move by a few µm, and the film's nonlinearity over the
+    // orbit (a few µm against a 75 µm clearance) is left out.
+    use gearsweep::bearing::{linear_coefficients, ReynoldsSolver, DEFAULT_NODES};
+    let base = gearsweep::config::builtin(BuiltinRig::PaperSpur);
+    for speed in [300.0, 550.0] {
+        let mut c = base.clone();
+        c.operating.speed_rad_s = speed;
+        let (model, st) = static_state(&c);
+        let journal = short_run(&c);
+        let mut v = serde_json::to_value(&c).unwrap();
+        let sup: Vec<Value> = (0..2)
+            .map(|b| {
+                let mut s = ReynoldsSolver::new(
+                    model.bearings[b].clone(),
+                    DEFAULT_NODES,
+                    gearsweep::bearing::Method::ActiveSet,
+                )
+                .unwrap();
+                let k =
+                    linear_coefficients(&mut s, st.journals[b], model.bearing_speeds[b], st.viscosities[b]).unwrap();
+                json!({"kind": "linear", "stiffness_n_per_m": k.stiffness, "damping_n_s_per_m": k.damping})
+            })
+            .collect();
+        v["shafts"]["pinion"]["supports"] = Value::Array(sup);
+        let linear = short_run(&parse(&v).unwrap());
+        assert_eq!(linear.status, "ok", "{}", linear.status);
+        assert_eq!(linear.bearings.len(), 2);
+        // The short window (4 mesh periods) does not see a gauge's tooth mesh (once every
+        // z1 periods): compared are the mesh-force factor (the dynamic load factor,
+        // max mesh force over the static one, which the root stress follows) and the
+        // DTE.
+        for (what, a, b) in [
+            ("mesh force factor", journal.mesh_force_factor, linear.mesh_force_factor),
+            ("DTE rms (µm)", journal.dte_rms_um, linear.dte_rms_um),
+        ] {
+            assert!(
+                (a - b).abs() < 5e-3 * a,
+                "{speed} rad/s {what}: journal {a}, linear {b}"
+            );
+        }
+    }
+}
