@@ -435,7 +435,13 @@ fn every_inline_command_of_the_prose_runs_or_says_why_not() {
                 std::os::unix::fs::symlink(Path::new(ROOT).join(s), dir.join(s)).unwrap();
             }
             let mut args = w.clone();
-            args.extend(shortening(&sub));
+            // A shortening flag the command already gives replaces its value there.
+            for pair in shortening(&sub).chunks(2) {
+                match args.iter().position(|a| *a == pair[0]) {
+                    Some(i) if i + 1 < args.len() => args[i + 1] = pair[1].clone(),
+                    _ => args.extend(pair.iter().cloned()),
+                }
+            }
             let out = Command::new(env!("CARGO_BIN_EXE_gearsweep"))
                 .args(&args)
                 .current_dir(&dir)
