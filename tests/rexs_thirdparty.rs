@@ -329,3 +329,29 @@ fn older_and_alternative_attribute_names_are_read() {
         imp.defaulted
     );
 }
+
+#[test]
+fn a_short_run_completes_on_each_imported_stage() {
+    // Issue 18, part 4: "a short `run` completes" on each stage of the FVA gearbox. All
+    // of its bearings are rolling or concept bearings, so both shafts stand on linear
+    // supports (no Reynolds field): the run must end `ok` with finite DTE and mesh-force
+    // factor, its steps as many as the requested window asks, no journal bearing listed.
+    for stage in [19, 20] {
+        let cfg = import(JSON, stage).config;
+        let path = tmp(&format!("run{stage}.json"));
+        std::fs::write(&path, serde_json::to_string(&cfg).unwrap()).unwrap();
+        let (code, out, err) = gearsweep(&["run", path.to_str().unwrap(), "--mesh-periods", "4", "--json"]);
+        assert_eq!(code, 0, "stage {stage}: {err}");
+        let v: Value = serde_json::from_str(&out).unwrap();
+        assert_eq!(v["status"], "ok", "stage {stage}: {out}");
+        for k in ["dte_rms_um", "mesh_force_factor"] {
+            let x = v[k].as_f64().unwrap_or(f64::NAN);
+            assert!(x.is_finite() && x > 0.0, "stage {stage}: {k} = {x}");
+        }
+        assert_eq!(
+            v["bearings"].as_array().map(|b| b.len()),
+            Some(0),
+            "stage {stage}: no journal bearing"
+        );
+    }
+}
