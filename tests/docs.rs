@@ -357,7 +357,7 @@ fn inline_commands(path: &Path) -> Vec<(String, String)> {
 /// minutes even shortened (a sweep's figures, a calibration, GPU benches on a software
 /// adapter), the fenced blocks of the same docs run them on shortened settings, and
 /// here their flags are checked against `--help`.
-const INLINE_NOT_RUN: [(&str, &str); 4] = [
+const INLINE_NOT_RUN: [(&str, &str); 5] = [
     (
         "sweep",
         "a sweep with its figures; the fenced blocks of README.md and docs/sweeps.md run it shortened",
@@ -369,6 +369,10 @@ const INLINE_NOT_RUN: [(&str, &str); 4] = [
     (
         "calibrate",
         "a calibration runs minutes of cases; tests/calibrate.rs and tests/report.rs run it shortened",
+    ),
+    (
+        "optimize",
+        "an optimisation runs generations of cases (the shipped example ≈ 28 min); tests/optimize.rs and tests/report.rs run it shortened",
     ),
     (
         "bench",
