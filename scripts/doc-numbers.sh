@@ -86,6 +86,22 @@ for s in sp:
     print(f"| {s:g} | " + " | ".join(cells) + " |")
 print()
 print(f"(25 full cases in {sys.argv[2]} s of wall time on the machine of the stamp.)")
+# The numbers the prose below the table quotes, from the same run.
+num = lambda k: {kk: float(v) for kk, v in k.items() if v}
+dc = num(val)
+dte = num({(float(r["shafts.bearing_spacing_mm"]), float(r["gears.pinion.tip_relief.amplitude_um"])): r["dte_rms_um"] for r in rows})
+lo, hi = tr[0], tr[-1]
+drop = [100 * (dc[(s, hi)] / dc[(s, lo)] - 1) for s in sp if (s, lo) in dc and (s, hi) in dc]
+worst = max(sp, key=lambda s: sum(dc.get((s, t), 0) for t in tr))
+others = [s for s in sp if s != worst]
+excess = [100 * (dc[(worst, t)] / dc[(s, t)] - 1) for s in others for t in tr if (worst, t) in dc and (s, t) in dc]
+dmin = min(dte, key=dte.get)
+print()
+print(f"From {lo:g} to {hi:g} µm of pinion tip relief the maximum dynamic coefficient changes by "
+      f"{min(drop):+.1f} to {max(drop):+.1f} % per spacing; the worst spacing is {worst:g} mm, "
+      f"{min(excess):+.1f} to {max(excess):+.1f} % against the other spacings at equal relief. "
+      f"The DTE rms spans {100 * (max(dte.values()) / min(dte.values()) - 1):.1f} % over the map, "
+      f"lowest at {dmin[1]:g} µm relief and {dmin[0]:g} mm.")
 EOF
   replace docs/sweeps.md map-550 "$tmp/map.md"
   echo "docs/sweeps.md: map-550 regenerated"
