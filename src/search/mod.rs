@@ -177,6 +177,19 @@ pub trait Optimiser {
     fn generation(&self) -> usize;
 }
 
+/// The best member of a population by Deb's rule ([`Evaluation::better_than`]): the
+/// first of equals wins; `None` while `scores` is empty. `members[i]` is scored by
+/// `scores[i]`.
+pub fn best_of<'a>(members: &'a [Vec<f64>], scores: &'a [Evaluation]) -> Option<(&'a [f64], &'a Evaluation)> {
+    let mut best: Option<usize> = None;
+    for (i, s) in scores.iter().enumerate() {
+        if best.is_none_or(|b| s.better_than(&scores[b])) {
+            best = Some(i);
+        }
+    }
+    best.map(|b| (members[b].as_slice(), &scores[b]))
+}
+
 /// SplitMix64 (Steele, Lea & Flood 2014): a tiny seeded generator, the same stream on
 /// every platform.
 #[derive(Debug, Clone)]
@@ -358,13 +371,7 @@ impl Optimiser for DifferentialEvolution {
     }
 
     fn best(&self) -> Option<(&[f64], &Evaluation)> {
-        let mut best: Option<usize> = None;
-        for i in 0..self.scores.len() {
-            if best.is_none_or(|b| self.scores[i].better_than(&self.scores[b])) {
-                best = Some(i);
-            }
-        }
-        best.map(|b| (self.members[b].as_slice(), &self.scores[b]))
+        best_of(&self.members, &self.scores)
     }
 
     fn generation(&self) -> usize {

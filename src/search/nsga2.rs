@@ -6,7 +6,7 @@
 //! binary tournament on (rank, crowding distance). Same ask/tell contract as
 //! [`super::DifferentialEvolution`]: the caller evaluates each generation as one batch.
 
-use super::{DeSettings, DifferentialEvolution, Evaluation, Optimiser, Rng};
+use super::{best_of, DeSettings, DifferentialEvolution, Evaluation, Optimiser, Rng};
 
 /// Settings of NSGA-II.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -307,13 +307,7 @@ impl Optimiser for Nsga2 {
     }
 
     fn best(&self) -> Option<(&[f64], &Evaluation)> {
-        let mut best: Option<usize> = None;
-        for i in 0..self.scores.len() {
-            if best.is_none_or(|b| self.scores[i].better_than(&self.scores[b])) {
-                best = Some(i);
-            }
-        }
-        best.map(|b| (self.members[b].as_slice(), &self.scores[b]))
+        best_of(&self.members, &self.scores)
     }
 
     fn generation(&self) -> usize {
