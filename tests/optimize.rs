@@ -315,6 +315,21 @@ fn killed_and_resumed_optimisation_ends_as_an_uninterrupted_one() {
     assert_eq!(a.pareto, b.pareto);
     let again = std::fs::read_to_string(cut.join("candidates.jsonl")).unwrap();
     assert_eq!(again, text, "the resumed log is the uninterrupted one");
+    // A resume by another spec (another seed) is refused before anything runs, and the
+    // refusal names the key that differs, as a sweep's resume does.
+    let mut other = v.clone();
+    other["search"]["seed"] = json!(4);
+    let e = optimize::run(
+        &load(&other),
+        &opts(&cut, true),
+        &mut Progress::new(ProgressMode::Quiet),
+    )
+    .unwrap_err();
+    let e = e.to_string();
+    assert!(
+        e.contains("another spec") && e.contains("differ in 1 key") && e.contains("search.seed: 3 → 4"),
+        "{e}"
+    );
 }
 
 #[test]

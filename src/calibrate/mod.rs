@@ -249,39 +249,13 @@ pub fn run(
     let dir = &opts.dir;
     std::fs::create_dir_all(dir).map_err(|e| SweepError::io(dir, e))?;
     let _lock = crate::sweep::runner::DirLock::acquire(dir)?;
-    let mpath = dir.join("manifest.json");
-    if mpath.exists() {
-        let text = std::fs::read_to_string(&mpath).map_err(|e| SweepError::io(&mpath, e))?;
-        let m: CalibrationManifest =
-            serde_json::from_str(&text).map_err(|e| SweepError::dir(dir, format!("manifest.json unreadable: {e}")))?;
-        if !opts.resume {
-            return Err(SweepError::dir(
-                dir,
-                format!(
-                    "already holds a calibration (spec `{}`, hash {}): pass --resume to continue it, or choose another --out",
-                    m.spec.name, m.spec_hash
-                ),
-            ));
-        }
-        if m.spec_hash != cal.hash {
-            return Err(SweepError::dir(
-                dir,
-                format!(
-                    "was written by another spec (hash {}); this spec hashes to {}: choose another --out",
-                    m.spec_hash, cal.hash
-                ),
-            ));
-        }
-    } else {
-        let m = CalibrationManifest {
-            tool: "gearsweep".into(),
-            version: env!("CARGO_PKG_VERSION").into(),
-            spec_hash: cal.hash.clone(),
-            spec: cal.spec.clone(),
-        };
-        std::fs::write(&mpath, serde_json::to_string_pretty(&m).expect("serialise"))
-            .map_err(|e| SweepError::io(&mpath, e))?;
-    }
+    let manifest = CalibrationManifest {
+        tool: "gearsweep".into(),
+        version: env!("CARGO_PKG_VERSION").into(),
+        spec_hash: cal.hash.clone(),
+        spec: cal.spec.clone(),
+    };
+    crate::search::result_dir::open(dir, "a calibration", opts.resume, &manifest)?;
     let mut log = CandidateLog::open(&dir.join("candidates.jsonl"), opts.resume)?;
     let mut backend = make_backend(opts.backend)?;
     let backend_name = backend.name();

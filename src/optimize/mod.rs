@@ -316,44 +316,6 @@ fn generation(
     Ok(out.into_iter().map(|c| c.expect("every candidate evaluated")).collect())
 }
 
-/// Opens the result folder: checks or writes the manifest.
-fn open_dir(opt: &Optimization, opts: &OptimizeOptions) -> Result<(), SweepError> {
-    let dir = &opts.dir;
-    let mpath = dir.join("manifest.json");
-    if mpath.exists() {
-        let text = std::fs::read_to_string(&mpath).map_err(|e| SweepError::io(&mpath, e))?;
-        let m: OptimizationManifest =
-            serde_json::from_str(&text).map_err(|e| SweepError::dir(dir, format!("manifest.json unreadable: {e}")))?;
-        if !opts.resume {
-            return Err(SweepError::dir(
-                dir,
-                format!(
-                    "already holds an optimisation (spec `{}`, hash {}): pass --resume to continue it, or choose another --out",
-                    m.spec.name, m.spec_hash
-                ),
-            ));
-        }
-        if m.spec_hash != opt.hash {
-            return Err(SweepError::dir(
-                dir,
-                format!(
-                    "was written by another spec (hash {}); this spec hashes to {}: choose another --out",
-                    m.spec_hash, opt.hash
-                ),
-            ));
-        }
-        return Ok(());
-    }
-    let m = OptimizationManifest {
-        tool: "gearsweep".into(),
-        kind: "optimization".into(),
-        version: env!("CARGO_PKG_VERSION").into(),
-        spec_hash: opt.hash.clone(),
-        spec: opt.spec.clone(),
-    };
-    std::fs::write(&mpath, serde_json::to_string_pretty(&m).expect("serialise")).map_err(|e| SweepError::io(&mpath, e))
-}
-
 /// Runs an optimisation on the rig (see the module doc).
 pub fn run(
     opt: &Optimization,
@@ -376,7 +338,14 @@ pub fn run_with(
     let dir = &opts.dir;
     std::fs::create_dir_all(dir).map_err(|e| SweepError::io(dir, e))?;
     let _lock = crate::sweep::runner::DirLock::acquire(dir)?;
-    open_dir(opt, opts)?;
+    let manifest = OptimizationManifest {
+        tool: "gearsweep".into(),
+        kind: "optimization".into(),
+        version: env!("CARGO_PKG_VERSION").into(),
+        spec_hash: opt.hash.clone(),
+        spec: opt.spec.clone(),
+    };
+    crate::search::result_dir::open(dir, "an optimisation", opts.resume, &manifest)?;
     let mut log = CandidateLog::open(&dir.join("candidates.jsonl"), opts.resume)?;
     let s = &opt.spec.search;
     let dim = opt.space.dim();

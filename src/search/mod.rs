@@ -15,6 +15,7 @@
 
 pub mod log;
 pub mod nsga2;
+pub mod result_dir;
 
 pub use log::{CandidateLog, LoggedCandidate};
 pub use nsga2::{Nsga2, Nsga2Settings};

@@ -813,11 +813,20 @@ fn leaves(v: &Value, prefix: &str, out: &mut BTreeMap<String, Value>) {
 /// The spec keys whose values differ between `a` and `b` (`batch_size` left out: it
 /// is not part of the hash), as `key: a → b` with `none` for a key one of them lacks.
 pub fn spec_differences(a: &SweepSpec, b: &SweepSpec) -> Vec<String> {
-    let flat = |s: &SweepSpec| {
-        let mut m = BTreeMap::new();
+    let value = |s: &SweepSpec| {
         let mut s = s.clone();
         s.batch_size = None;
-        leaves(&serde_json::to_value(&s).expect("specs serialise"), "", &mut m);
+        serde_json::to_value(&s).expect("specs serialise")
+    };
+    value_differences(&value(a), &value(b))
+}
+
+/// The leaf keys (dotted paths, as [`spec_differences`] names them) whose values differ
+/// between two JSON values, as `key: a → b` with `none` for a key one of them lacks.
+pub fn value_differences(a: &Value, b: &Value) -> Vec<String> {
+    let flat = |v: &Value| {
+        let mut m = BTreeMap::new();
+        leaves(v, "", &mut m);
         m
     };
     let (fa, fb) = (flat(a), flat(b));
@@ -831,19 +840,25 @@ pub fn spec_differences(a: &SweepSpec, b: &SweepSpec) -> Vec<String> {
         .collect()
 }
 
-/// What to change so that a run of spec `now` may resume a directory written by spec
-/// `dir`: the differing keys, and the flag that restores `--mesh-periods` when that is
-/// the difference.
-pub fn resume_hint(dir: &SweepSpec, now: &SweepSpec) -> String {
-    let diff = spec_differences(dir, now);
+/// The sentence that names differing spec keys on a refused resume: `The specs differ
+/// in N keys (directory → this run): …`, the first six shown.
+pub fn differences_sentence(diff: &[String]) -> String {
     let shown: Vec<&str> = diff.iter().take(6).map(String::as_str).collect();
-    let mut hint = format!(
+    format!(
         "The specs differ in {} key{} (directory → this run): {}{}",
         diff.len(),
         if diff.len() == 1 { "" } else { "s" },
         shown.join("; "),
         if diff.len() > 6 { "; …" } else { "" }
-    );
+    )
+}
+
+/// What to change so that a run of spec `now` may resume a directory written by spec
+/// `dir`: the differing keys, and the flag that restores `--mesh-periods` when that is
+/// the difference.
+pub fn resume_hint(dir: &SweepSpec, now: &SweepSpec) -> String {
+    let diff = spec_differences(dir, now);
+    let mut hint = differences_sentence(&diff);
     let mp = "set.simulation.mesh_periods";
     if diff.iter().any(|d| d.starts_with(mp)) {
         match dir.set.get("simulation.mesh_periods") {
