@@ -2,52 +2,32 @@
 //! [--no-plots]`: identifies a rig's unknowns from measured targets (docs/calibration.md).
 //! Exit codes as `sweep`: 0 done, 1 done with failed candidates, 2 bad input or I/O.
 
+use super::search_run::SearchRunArgs;
 use anyhow::{Context, Result};
 use gearsweep::calibrate::{self, CalibrateOptions, Calibration};
-use gearsweep::sweep::progress::{Progress, ProgressMode};
-use gearsweep::sweep::BackendChoice;
+use gearsweep::sweep::progress::Progress;
 use std::path::PathBuf;
 use std::process::ExitCode;
-use std::time::Duration;
 
 /// Arguments of `gearsweep calibrate`.
 #[derive(Debug, clap::Args)]
+#[command(
+    mut_arg("out", |a| a.help("Result folder (default gearsweep-out/calibrate/NAME)")),
+    mut_arg("resume", |a| a.help("Continue the calibration in --out (candidates already in candidates.jsonl are not rerun)"))
+)]
 pub struct Args {
     /// Calibration spec (JSON; `gearsweep schema --calibration-spec`).
     spec: PathBuf,
-    /// Result folder (default gearsweep-out/calibrate/NAME).
-    #[arg(long)]
-    out: Option<PathBuf>,
-    /// Continue the calibration in --out (candidates already in candidates.jsonl are not rerun).
-    #[arg(long)]
-    resume: bool,
-    /// Backend of the dynamic runs: cpu, gpu or auto.
-    #[arg(long, default_value = "auto")]
-    backend: String,
-    /// No progress output.
-    #[arg(long)]
-    quiet: bool,
-    /// Seconds between plain progress lines when stderr is not a terminal.
-    #[arg(long, default_value_t = 10.0)]
-    progress_interval_s: f64,
-    /// No figures.
-    #[arg(long)]
-    no_plots: bool,
+    #[command(flatten)]
+    run: SearchRunArgs,
 }
 
 /// Runs `gearsweep calibrate`.
 pub fn run(a: Args) -> Result<ExitCode> {
-    let backend: BackendChoice = a.backend.parse()?;
+    let backend = a.run.backend_choice()?;
     let cal = Calibration::load(&a.spec).with_context(|| format!("calibration spec {}", a.spec.display()))?;
-    let dir = a.out.clone().unwrap_or_else(|| calibrate::default_dir(&cal));
-    let mode = if a.quiet {
-        ProgressMode::Quiet
-    } else {
-        ProgressMode::Auto {
-            interval: Duration::from_secs_f64(a.progress_interval_s.max(0.0)),
-        }
-    };
-    if !a.quiet {
+    let dir = a.run.out.clone().unwrap_or_else(|| calibrate::default_dir(&cal));
+    if !a.run.quiet {
         eprintln!(
             "calibrate `{}`: {} parameters, {} targets (spec {}) into {}",
             cal.spec.name,
@@ -59,12 +39,12 @@ pub fn run(a: Args) -> Result<ExitCode> {
     }
     let opts = CalibrateOptions {
         dir: dir.clone(),
-        resume: a.resume,
+        resume: a.run.resume,
         backend,
-        figures: !a.no_plots,
+        figures: !a.run.no_plots,
     };
-    let r = calibrate::run(&cal, &opts, &mut Progress::new(mode))?;
-    if !a.quiet {
+    let r = calibrate::run(&cal, &opts, &mut Progress::new(a.run.progress_mode()))?;
+    if !a.run.quiet {
         for ((path, _), (x, id)) in cal
             .space
             .variables

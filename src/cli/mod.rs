@@ -19,6 +19,7 @@ mod report;
 mod rexs_export;
 mod run;
 mod schema;
+mod search_run;
 mod speed_sweep;
 mod sweep;
 

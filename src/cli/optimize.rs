@@ -2,55 +2,42 @@
 //! [--quiet] [--no-plots]`: design optimisation on the batch engine (docs/optimize.md).
 //! Exit codes as `sweep`: 0 done, 1 done without a feasible design, 2 bad input or I/O.
 
+use super::search_run::SearchRunArgs;
 use anyhow::{Context, Result};
 use gearsweep::optimize::{self, objective_names, Optimization, OptimizeOptions};
-use gearsweep::sweep::progress::{Progress, ProgressMode};
-use gearsweep::sweep::BackendChoice;
+use gearsweep::sweep::progress::Progress;
 use std::path::PathBuf;
 use std::process::ExitCode;
-use std::time::Duration;
 
 /// Arguments of `gearsweep optimize`.
 #[derive(Debug, clap::Args)]
+#[command(
+    mut_arg("out", |a| a.help("Result folder (default gearsweep-out/optimize/NAME)")),
+    mut_arg("resume", |a| a.help("Continue the optimisation in --out (candidates already in candidates.jsonl are not rerun)"))
+)]
 pub struct Args {
     /// Optimisation spec (JSON; `gearsweep schema --optimize-spec`).
     spec: PathBuf,
-    /// Result folder (default gearsweep-out/optimize/NAME).
-    #[arg(long)]
-    out: Option<PathBuf>,
-    /// Continue the optimisation in --out (candidates already in candidates.jsonl are not rerun).
-    #[arg(long)]
-    resume: bool,
-    /// Backend of the dynamic runs: cpu, gpu or auto.
-    #[arg(long, default_value = "auto")]
-    backend: String,
+    #[command(flatten)]
+    run: SearchRunArgs,
     /// Check the spec and print the plan (variables, operating points, cases per
     /// generation, budget) without evaluating anything.
     #[arg(long)]
     dry_run: bool,
-    /// No progress output.
-    #[arg(long)]
-    quiet: bool,
-    /// Seconds between plain progress lines when stderr is not a terminal.
-    #[arg(long, default_value_t = 10.0)]
-    progress_interval_s: f64,
-    /// No figures.
-    #[arg(long)]
-    no_plots: bool,
 }
 
 /// Runs `gearsweep optimize`.
 pub fn run(a: Args) -> Result<ExitCode> {
-    let backend: BackendChoice = a.backend.parse()?;
+    let backend = a.run.backend_choice()?;
     let opt = Optimization::load(&a.spec).with_context(|| format!("optimisation spec {}", a.spec.display()))?;
-    let dir = a.out.clone().unwrap_or_else(|| optimize::default_dir(&opt));
+    let dir = a.run.out.clone().unwrap_or_else(|| optimize::default_dir(&opt));
     let s = &opt.spec.search;
     let per_candidate = opt.torques.len() * opt.speeds.len();
     let budget = s
         .max_evaluations
         .unwrap_or(usize::MAX)
         .min(s.generations * s.population);
-    if a.dry_run || !a.quiet {
+    if a.dry_run || !a.run.quiet {
         eprintln!(
             "optimize `{}` (spec {}): {} variables, {} objective(s) [{}], {} constraint(s); {} torque(s) × {} speed(s) = {} dynamic cases per candidate; {} per generation of {}; at most {} candidates ({} generations{}) into {}",
             opt.spec.name,
@@ -81,21 +68,14 @@ pub fn run(a: Args) -> Result<ExitCode> {
         );
         return Ok(ExitCode::SUCCESS);
     }
-    let mode = if a.quiet {
-        ProgressMode::Quiet
-    } else {
-        ProgressMode::Auto {
-            interval: Duration::from_secs_f64(a.progress_interval_s.max(0.0)),
-        }
-    };
     let opts = OptimizeOptions {
         dir: dir.clone(),
-        resume: a.resume,
+        resume: a.run.resume,
         backend,
-        figures: !a.no_plots,
+        figures: !a.run.no_plots,
     };
-    let r = optimize::run(&opt, &opts, &mut Progress::new(mode))?;
-    if !a.quiet {
+    let r = optimize::run(&opt, &opts, &mut Progress::new(a.run.progress_mode()))?;
+    if !a.run.quiet {
         let names = objective_names(&opt);
         eprintln!(
             "  baseline {}: {:?} ({})",
