@@ -1,4 +1,5 @@
-"""Shared fixtures: the paper rig made cheap, the CLI binary of the same checkout."""
+"""Shared fixtures: the paper rig made cheap, the CLI binary of the same checkout, a
+search (`optimize`, `calibrate`) run from Python and from the CLI side by side."""
 
 import json
 import os
@@ -40,6 +41,28 @@ def cli(*args, check=True) -> subprocess.CompletedProcess:
 
 def cli_json(*args):
     return json.loads(cli(*args).stdout)
+
+
+def write_spec(tmp_path: Path, spec: dict, name: str = "spec.json") -> Path:
+    """`spec` written as JSON to `tmp_path/name`; its path."""
+    path = tmp_path / name
+    path.write_text(json.dumps(spec))
+    return path
+
+
+def search_python_and_cli(command: str, spec: dict, tmp_path: Path):
+    """Runs the search `command` (`optimize` or `calibrate`) on `spec` from Python into
+    `tmp_path/py` and from the CLI into `tmp_path/cli` (CPU, quiet, no figures), asserts
+    that their `report.json` agree (the wall time aside) and returns the spec's path and
+    the Python result."""
+    spec_path = write_spec(tmp_path, spec)
+    r = getattr(gs, command)(spec_path, out=tmp_path / "py", backend="cpu", progress=False, figures=False)
+    cli(command, spec_path, "--out", tmp_path / "cli", "--backend", "cpu", "--quiet", "--no-plots")
+    py_report, cli_report = (json.loads((tmp_path / d / "report.json").read_text()) for d in ("py", "cli"))
+    for report in (py_report, cli_report):
+        report.pop("wall_s", None)
+    assert py_report == cli_report
+    return spec_path, r
 
 
 @pytest.fixture(scope="session")

@@ -7,7 +7,7 @@ import json
 import pytest
 
 import gearsweep as gs
-from conftest import cli
+from conftest import search_python_and_cli, write_spec
 
 # One modal target (the first torsional mode, cheap: no dynamic case runs), one unknown.
 SPEC = {
@@ -26,16 +26,7 @@ SPEC = {
 
 
 def test_calibrate_equals_the_cli(tmp_path):
-    spec = tmp_path / "spec.json"
-    spec.write_text(json.dumps(SPEC))
-    r = gs.calibrate(spec, out=tmp_path / "py", backend="cpu", progress=False, figures=False)
-    cli("calibrate", spec, "--out", tmp_path / "cli", "--backend", "cpu", "--quiet", "--no-plots")
-    py_report = json.loads((tmp_path / "py" / "report.json").read_text())
-    cli_report = json.loads((tmp_path / "cli" / "report.json").read_text())
-    for k in ("wall_s",):
-        py_report.pop(k, None)
-        cli_report.pop(k, None)
-    assert py_report == cli_report
+    spec, r = search_python_and_cli("calibrate", SPEC, tmp_path)
     # Seeded and deterministic: the same best candidate as the CLI's, and the calibrated
     # config carries it (the value, its provenance).
     k = r.best["values"][0]
@@ -52,8 +43,7 @@ def test_calibrate_equals_the_cli(tmp_path):
 def test_bad_calibration_spec_names_the_key(tmp_path):
     bad = json.loads(json.dumps(SPEC))
     bad["parameters"][0]["min"], bad["parameters"][0]["max"] = 1e8, 1e5
-    spec = tmp_path / "bad.json"
-    spec.write_text(json.dumps(bad))
+    spec = write_spec(tmp_path, bad, "bad.json")
     with pytest.raises(gs.GearsweepError) as e:
         gs.calibrate(spec, out=tmp_path / "out", progress=False)
     assert "parameters[0]" in str(e.value)

@@ -2,12 +2,10 @@
 files): a tiny quasi-static optimisation run from Python and from the CLI gives the same
 report and the same best design; a bad spec raises an error naming the key."""
 
-import json
-
 import pytest
 
 import gearsweep as gs
-from conftest import cli
+from conftest import search_python_and_cli, write_spec
 
 # Tip relief amplitude of the pinion against the static TE peak-to-peak (no dynamic case).
 SPEC = {
@@ -20,21 +18,12 @@ SPEC = {
 
 
 def test_optimize_equals_the_cli(tmp_path):
-    spec = tmp_path / "spec.json"
-    spec.write_text(json.dumps(SPEC))
-    r = gs.optimize(spec, out=tmp_path / "py", backend="cpu", progress=False, figures=False)
-    cli("optimize", spec, "--out", tmp_path / "cli", "--backend", "cpu", "--quiet", "--no-plots")
-    py_report = json.loads((tmp_path / "py" / "report.json").read_text())
-    cli_report = json.loads((tmp_path / "cli" / "report.json").read_text())
-    for k in ("wall_s",):
-        py_report.pop(k, None)
-        cli_report.pop(k, None)
-    assert py_report == cli_report
+    _, r = search_python_and_cli("optimize", SPEC, tmp_path)
     a = r.best["values"][0]
     assert 0 <= a <= 40
     assert r.best_rig.to_dict()["gears"]["pinion"]["tip_relief"]["amplitude_um"] == pytest.approx(a, rel=1e-9)
     assert r.evaluations == 8 and r.dir == str(tmp_path / "py")
     bad = dict(SPEC, variables=[{"path": "gears.pinion.tip_relief.amplitude_um", "min": 50, "max": 40}])
-    spec.write_text(json.dumps(bad))
+    spec = write_spec(tmp_path, bad)
     with pytest.raises(gs.GearsweepError, match=r"variables\[0\]\.min"):
         gs.optimize(spec, out=tmp_path / "bad", backend="cpu", progress=False)
