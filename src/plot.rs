@@ -56,6 +56,8 @@ pub struct Panel {
     pub colour_label: String,
     /// Why there may be nothing to draw: written in the plot area when no point is finite.
     pub no_data: String,
+    /// The x values are whole numbers (generations): x ticks on whole numbers only.
+    pub x_integer: bool,
 }
 
 /// Viridis-like colour for t in [0, 1] (NaN: the low end).
@@ -127,16 +129,34 @@ fn tick(v: f64) -> String {
 fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> Result<(), String> {
     let e = |x: DrawingAreaErrorKind<DB::ErrorType>| x.to_string();
     let ((x0, x1), (y0, y1)) = bounds(p);
+    // The title at 18 px, or the largest smaller even size (down to 10) that fits the
+    // panel's width: a long objective name is not cut off.
+    let room = area.dim_in_pixel().0.saturating_sub(2 * 12);
+    let title_px = (5..=9)
+        .rev()
+        .map(|k| 2 * k)
+        .find(|&px| {
+            ("sans-serif", px as f64)
+                .into_font()
+                .box_size(&p.title)
+                .is_ok_and(|(w, _)| w <= room)
+        })
+        .unwrap_or(10);
     let mut chart = ChartBuilder::on(area)
-        .caption(&p.title, ("sans-serif", 18))
+        .caption(&p.title, ("sans-serif", title_px as f64))
         .margin(12)
         .x_label_area_size(40)
         .y_label_area_size(60)
         .build_cartesian_2d(x0..x1, y0..y1)
         .map_err(e)?;
-    chart
-        .configure_mesh()
-        .x_desc(p.x_label.as_str())
+    let mut mesh = chart.configure_mesh();
+    if p.x_integer {
+        // At most as many ticks as whole numbers in the range: plotters then steps by
+        // 1, 2, 5, … and never by a half.
+        let whole = (x1.floor() - x0.ceil() + 1.0).max(1.0) as usize;
+        mesh.x_labels(whole.min(10)).x_max_light_lines(0);
+    }
+    mesh.x_desc(p.x_label.as_str())
         .y_desc(p.y_label.as_str())
         .label_style(("sans-serif", 14))
         .x_label_formatter(&|v| tick(*v))
@@ -293,6 +313,40 @@ pub fn caption_height(caption: &[String]) -> u32 {
     }
 }
 
+/// Left margin (px) of the caption lines; the same margin is kept free on the right.
+const CAPTION_MARGIN_PX: u32 = 14;
+
+/// The caption lines broken at spaces so that each fits a figure `width_px` wide (the
+/// bundled font at the caption's 14 px, a margin each side); lines that fit are kept
+/// as they are. Needs [`register_font`] first.
+pub fn fit_caption(caption: &[String], width_px: u32) -> Vec<String> {
+    let font = ("sans-serif", 14).into_font();
+    let room = width_px.saturating_sub(2 * CAPTION_MARGIN_PX);
+    let fits = |t: &str| font.box_size(t).map_or(true, |(w, _)| w <= room);
+    let mut out = Vec::new();
+    for line in caption {
+        if fits(line) {
+            out.push(line.clone());
+            continue;
+        }
+        let mut cur = String::new();
+        for word in line.split_whitespace() {
+            let next = if cur.is_empty() {
+                word.to_string()
+            } else {
+                format!("{cur} {word}")
+            };
+            if cur.is_empty() || fits(&next) {
+                cur = next;
+            } else {
+                out.push(std::mem::replace(&mut cur, word.to_string()));
+            }
+        }
+        out.push(cur);
+    }
+    out
+}
+
 /// Writes the caption lines along the bottom of `root`; returns the area above them.
 pub fn split_caption<DB: DrawingBackend>(
     root: DrawingArea<DB, Shift>,
@@ -303,7 +357,7 @@ pub fn split_caption<DB: DrawingBackend>(
     for (k, line) in caption.iter().enumerate() {
         cap.draw(&Text::new(
             line.clone(),
-            (14, (CAPTION_LINE_PX as usize * k) as i32 + 2),
+            (CAPTION_MARGIN_PX as i32, (CAPTION_LINE_PX as usize * k) as i32 + 2),
             ("sans-serif", 14).into_font().color(&RGBColor(60, 60, 60)),
         ))
         .map_err(|x| x.to_string())?;
@@ -328,7 +382,8 @@ fn draw_all<DB: DrawingBackend>(
 }
 
 /// Writes `panels` on a grid of `cols` columns to `<stem>.png` and `<stem>.svg`, with
-/// the `caption` lines under them (the figure grows by their height).
+/// the `caption` lines under them (a line wider than the figure broken at spaces, see
+/// [`fit_caption`]; the figure grows by their height).
 pub fn write_figure(
     stem: &Path,
     panels: &[Panel],
@@ -339,6 +394,7 @@ pub fn write_figure(
     register_font()?;
     let png = stem.with_extension("png");
     let svg = stem.with_extension("svg");
+    let caption = &fit_caption(caption, size.0);
     let size = (size.0, size.1 + caption_height(caption));
     draw_all(
         BitMapBackend::new(&png, size).into_drawing_area(),

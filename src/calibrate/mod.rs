@@ -271,6 +271,7 @@ pub fn run(
         0
     } + dyn_gens * s.dynamic.population
         + 2 * dim;
+    progress.set_words("calibrate", "candidates");
     progress.start(total, 0);
     let mut done = 0;
     let mut convergence = Vec::new();

@@ -127,6 +127,7 @@ pub fn speed_sweep_figures(
             circle: c,
             colour_label: "pinion speed (rad/s)".into(),
             no_data: "no successful case".into(),
+            ..Default::default()
         });
     }
     let loci_caption = vec![
@@ -135,7 +136,21 @@ pub fn speed_sweep_figures(
         "the circle is the clearance (radius c). x, y in the bearing's frame (µm).".to_string(),
         run_line.clone(),
     ];
-    write_figure(&dir.join("journal_loci"), &loci, 2, (1000, 1000), &loci_caption).map_err(|e| anyhow!(e))?;
+    // As many panels as journal bearings: one large, two or three in a row, four 2 × 2.
+    let (cols, side) = match loci.len() {
+        1 => (1, 700),
+        n @ 2..=3 => (n, 500),
+        _ => (2, 500),
+    };
+    let rows = loci.len().div_ceil(cols).max(1) as u32;
+    write_figure(
+        &dir.join("journal_loci"),
+        &loci,
+        cols,
+        (side * cols as u32, side * rows),
+        &loci_caption,
+    )
+    .map_err(|e| anyhow!(e))?;
 
     let per_bearing = |f: &dyn Fn(&CaseResult, usize) -> f64| -> Vec<Series> {
         listed

@@ -281,6 +281,7 @@ fn write_figures(opt: &Optimization, r: &OptimizationResult, dir: &Path) -> Resu
                 },
             ],
             no_data: "no feasible candidate yet".into(),
+            x_integer: true,
             ..Default::default()
         });
     }

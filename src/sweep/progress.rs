@@ -54,12 +54,7 @@ impl Progress {
             },
             ProgressMode::Auto { .. } => {
                 let bar = ProgressBar::new(0);
-                bar.set_style(
-                    ProgressStyle::with_template(
-                        "{prefix}[{elapsed_precise}] {wide_bar} {pos}/{len} cases, {msg}, {per_sec}, ETA {eta}",
-                    )
-                    .expect("valid template"),
-                );
+                bar.set_style(bar_style("cases"));
                 Kind::Bar(bar)
             }
         };
@@ -72,10 +67,13 @@ impl Progress {
         }
     }
 
-    /// What the lines call the run and its items (default `sweep`, `cases`; an
-    /// optimisation: `optimize`, `candidates`).
+    /// What the bar and the lines call the run and its items (default `sweep`, `cases`;
+    /// an optimisation: `optimize`, `candidates`).
     pub fn set_words(&mut self, run: &'static str, items: &'static str) {
         self.words = (run, items);
+        if let Kind::Bar(b) = &self.kind {
+            b.set_style(bar_style(items));
+        }
     }
 
     /// A note shown with the counts from the next update on (e.g. an optimisation's
@@ -144,6 +142,14 @@ impl Progress {
             Kind::Quiet => {}
         }
     }
+}
+
+/// The bar: elapsed time, the bar, `done/total ITEMS`, failures and note, rate, ETA.
+fn bar_style(items: &str) -> ProgressStyle {
+    ProgressStyle::with_template(&format!(
+        "{{prefix}}[{{elapsed_precise}}] {{wide_bar}} {{pos}}/{{len}} {items}, {{msg}}, {{per_sec}}, ETA {{eta}}"
+    ))
+    .expect("valid template")
 }
 
 fn line((run, items): (&str, &str), done: usize, total: usize, failed: usize, elapsed: Duration) -> String {
