@@ -491,7 +491,7 @@ fn sweep(
         let (stop, dir) = (stop.clone(), dir.clone());
         std::thread::spawn(move || {
             let runner = SweepRunner {
-                batch_size: batch_size.unwrap_or_else(|| default_batch_size(&sw)),
+                batch_size: batch_size.unwrap_or_else(|| default_batch_size(&sw, choice)),
                 sweep: &sw,
                 dir,
                 shard,

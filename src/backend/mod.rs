@@ -50,6 +50,15 @@ pub trait Backend: Send {
         self.bearings(slots, queries, out);
         self.mesh_contact(mesh_queries, mesh_out);
     }
+    /// A fresh backend of the same kind for ONE case that runs on its own thread,
+    /// where the cases of a batch need not advance in lockstep; `None` (the default,
+    /// the batch backends): the batch runs in lockstep on this backend, one call per
+    /// Newton iteration. The CPU backend gives one: its warm starts are per slot and
+    /// each query is answered from its own slot alone, so a case in a backend of its
+    /// own gets the same answers, bit for bit, as in a shared one.
+    fn for_one_case(&self) -> Option<Box<dyn Backend>> {
+        None
+    }
 }
 
 /// A bearing slot: the solver owning the warm field and a scratch solver for
@@ -66,6 +75,10 @@ struct Slot {
 pub struct CpuBackend {
     slots: Vec<Slot>,
     nodes: usize,
+    /// Evaluate on the calling thread (a backend of one case, [`Backend::for_one_case`]:
+    /// the parallelism is over the cases, and a nested fork-join per Newton iteration
+    /// would only add its cost and let a waiting thread start another case).
+    serial: bool,
 }
 
 impl CpuBackend {
@@ -74,6 +87,7 @@ impl CpuBackend {
         CpuBackend {
             slots: Vec::new(),
             nodes: DEFAULT_NODES,
+            serial: false,
         }
     }
 }
@@ -138,6 +152,16 @@ impl Backend for CpuBackend {
     }
 
     fn bearings(&mut self, slots: &[usize], queries: &[BearingQuery], out: &mut [Result<BearingAnswer, BearingError>]) {
+        if self.serial {
+            for (i, ((s, q), o)) in slots.iter().zip(queries).zip(out.iter_mut()).enumerate() {
+                assert!(
+                    !slots[..i].contains(s),
+                    "each bearing slot queried at most once per call"
+                );
+                *o = evaluate(&mut self.slots[*s], q);
+            }
+            return;
+        }
         // Slots are distinct, so each query gets exclusive access to its slot.
         let mut refs: Vec<Option<&mut Slot>> = self.slots.iter_mut().map(Some).collect();
         let mut work: Vec<(&mut Slot, &BearingQuery, &mut Result<BearingAnswer, BearingError>)> =
@@ -152,14 +176,30 @@ impl Backend for CpuBackend {
     }
 
     fn mesh_contact(&mut self, queries: &[MeshQuery<'_>], out: &mut [MeshAnswer]) {
-        queries.par_iter().zip(out.par_iter_mut()).for_each(|(q, o)| {
+        let contact = |q: &MeshQuery<'_>, o: &mut MeshAnswer| {
             let (stiffness, force, active) = MeshModel::contact_matrices(q.slices, &q.x);
             *o = MeshAnswer {
                 stiffness,
                 force,
                 active,
             };
-        });
+        };
+        if self.serial {
+            queries.iter().zip(out.iter_mut()).for_each(|(q, o)| contact(q, o));
+        } else {
+            queries
+                .par_iter()
+                .zip(out.par_iter_mut())
+                .for_each(|(q, o)| contact(q, o));
+        }
+    }
+
+    fn for_one_case(&self) -> Option<Box<dyn Backend>> {
+        Some(Box::new(CpuBackend {
+            slots: Vec::new(),
+            nodes: self.nodes,
+            serial: true,
+        }))
     }
 }
 

@@ -6,6 +6,7 @@ mod bearing;
 mod bench;
 mod bench_case;
 mod calibrate;
+mod dry_run_memory;
 mod export;
 mod figures;
 mod geometry;

@@ -197,7 +197,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
             dir: out.clone(),
             shard,
             resume: a.resume,
-            batch_size: a.batch_size.unwrap_or_else(|| default_batch_size(sweep)),
+            batch_size: a.batch_size.unwrap_or_else(|| default_batch_size(sweep, backend)),
             backend,
             retry_failed: a.retry_failed,
             case_timeout_s: a.case_timeout_s,
@@ -269,66 +269,6 @@ fn load(text: &str, dir: &Path, mesh_periods: Option<usize>) -> Result<Sweep> {
     Ok(Sweep::from_spec(spec, dir)?)
 }
 
-/// Peak and current resident memory of this process (bytes), from /proc (Linux).
-fn memory() -> Option<(u64, u64)> {
-    let s = std::fs::read_to_string("/proc/self/status").ok()?;
-    let field = |name: &str| -> Option<u64> {
-        let l = s.lines().find(|l| l.starts_with(name))?;
-        Some(l.split_whitespace().nth(1)?.parse::<u64>().ok()? * 1024)
-    };
-    Some((field("VmHWM:")?, field("VmRSS:")?))
-}
-
-/// Peak memory of a sweep as a function of its batch size: `fixed + per_case × batch`
-/// (bytes).
-struct MemoryModel {
-    /// The process, the backend and the set-ups running at once (one per core).
-    fixed: f64,
-    /// A case in flight after its set-up (reduced system, mesh, bearings, outputs).
-    per_case: f64,
-    /// The two batch sizes measured.
-    sizes: [usize; 2],
-}
-
-/// Resets the peak resident memory (VmHWM) to the current one (Linux ≥ 4.0); false
-/// where that is not possible.
-fn reset_peak_memory() -> bool {
-    std::fs::write("/proc/self/clear_refs", "5").is_ok()
-}
-
-/// Measures the peak resident memory of two short lockstep batches (cores and
-/// cores + 40 cases, drawn from `cfgs`, 2 mesh periods): the slope is the memory a
-/// case keeps while in flight, the intercept the process plus the set-ups that run
-/// concurrently (their transient full-model matrices and eigenproblems, one per core).
-fn memory_per_case(cfgs: &[gearsweep::config::RigConfig], backend: BackendChoice, cores: usize) -> Option<MemoryModel> {
-    let sizes = [cores.max(2), cores.max(2) + 40];
-    let mut peaks = [0.0; 2];
-    for (k, &size) in sizes.iter().enumerate() {
-        if !reset_peak_memory() {
-            return None;
-        }
-        let specs: Vec<CaseSpec> = (0..size)
-            .map(|i| {
-                let mut c = cfgs[i % cfgs.len()].clone();
-                c.simulation.mesh_periods = 2;
-                c.simulation.output_periods = 1;
-                CaseSpec { config: c }
-            })
-            .collect();
-        let mut b = make_backend(backend).ok()?;
-        // Each batch from empty shared set-up caches, as a sweep starts.
-        gearsweep::dynamics::shared_setup::clear();
-        let _ = run_batch(&specs, b.as_mut(), &RunOptions::default());
-        peaks[k] = memory()?.0 as f64;
-    }
-    let per_case = ((peaks[1] - peaks[0]) / (sizes[1] - sizes[0]) as f64).max(0.0);
-    Some(MemoryModel {
-        fixed: peaks[0] - per_case * sizes[0] as f64,
-        per_case,
-        sizes,
-    })
-}
-
 /// `--dry-run`: case count, calibration-based time estimate, memory.
 fn dry_run(
     sweep: &Sweep,
@@ -341,7 +281,7 @@ fn dry_run(
     let cases = shard_cases(sweep, shard);
     let expand_s = t.elapsed().as_secs_f64();
     let n = cases.len();
-    let batch = batch.unwrap_or_else(|| default_batch_size(sweep)).max(1);
+    let batch = batch.unwrap_or_else(|| default_batch_size(sweep, backend)).max(1);
     let cores = std::thread::available_parallelism().map_or(1, |c| c.get());
     println!(
         "sweep `{}` (spec {}) into {}",
@@ -444,17 +384,25 @@ fn dry_run(
         long,
         times.iter().sum::<f64>()
     );
-    match memory_per_case(&cfgs, backend, cores) {
+    let window_steps = {
+        let sim = &sweep.base_config().simulation;
+        sim.output_periods * sim.steps_per_mesh_period
+    };
+    match super::dry_run_memory::measure(&cfgs, backend, cores, window_steps) {
         Some(m) => println!(
-            "  memory: about {:.0} MiB at --batch-size {batch} ({:.2} MiB per case in flight × {batch} + {:.0} MiB for the process and {} concurrent set-ups; measured peaks of batches of {} and {} short cases)",
-            (m.fixed + m.per_case * batch as f64) / 1048576.0,
+            "  memory: about {:.0} MiB at --batch-size {batch} (measured peak {:.0} MiB of a batch of {} short cases; {:.2} MiB counted per case in flight × {} in flight{}; {:.1} KiB per finished case's record)",
+            m.estimate(batch) / 1048576.0,
+            m.measured / 1048576.0,
+            m.k,
             m.per_case / 1048576.0,
-            m.fixed / 1048576.0,
-            cores,
-            m.sizes[0],
-            m.sizes[1]
+            m.in_flight(batch),
+            m.threads
+                .map_or(" (lockstep: the whole batch)".to_string(), |t| format!(
+                    " (cases run alone: one per thread, {t} threads)"
+                )),
+            m.per_record / 1024.0,
         ),
-        None => println!("  memory: not measured (no /proc on this system)"),
+        None => println!("  memory: not measured (no /proc or no allocator statistics on this system)"),
     }
     println!("  results: about {} KiB of results.jsonl", n * 3);
     Ok(())

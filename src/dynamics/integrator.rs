@@ -15,8 +15,9 @@
 //! solve). Per step
 //! the CPU does two matrix–vector products and one triangular solve of size n.
 //!
-//! Lockstep: at every Newton iteration all unconverged cases' bearings go to the
-//! backend in one call and all their mesh contacts in another. A case whose Newton
+//! Lockstep (the batch backends; on the CPU backend each case runs alone on its own
+//! thread, see [`run_batch`]): at every Newton iteration all unconverged cases'
+//! bearings go to the backend in one call and all their mesh contacts in another. A case whose Newton
 //! iteration fails (no convergence within `simulation.max_newton_iterations`, a
 //! bearing error, a singular or non-finite update) retries the step with two half
 //! steps (up to 3 halvings, each half step again a Newmark step of its own size) on
@@ -796,14 +797,83 @@ fn failed_result(spec: &CaseSpec, e: &DynamicsError, wall: f64) -> CaseResult {
     }
 }
 
-/// Runs a batch of cases in lockstep on `backend`. Every case gets a result; a failed
-/// case's status says why, and its history is empty.
+/// Runs a batch of cases on `backend`. Every case gets a result; a failed case's
+/// status says why, and its history is empty.
+///
+/// On a backend that answers one case as well alone as in a batch
+/// ([`Backend::for_one_case`]: the CPU backend), the cases do not advance in
+/// lockstep: each runs whole (set-up, steps, halvings) on one thread with a backend
+/// of its own, the threads taking cases as they free up (rayon's work stealing), so no
+/// core waits at a Newton iteration or a step for the batch's slowest case, and only
+/// about one case per thread is in flight. Each case's `wall_time_s` is then its own.
+/// On the other backends (the GPU's, its twin) the batch runs in lockstep, all
+/// unconverged cases' queries in one call per Newton iteration; `wall_time_s` is the
+/// batch's wall time over its cases.
 pub fn run_batch(
     specs: &[CaseSpec],
     backend: &mut dyn Backend,
     opts: &RunOptions,
 ) -> Vec<(CaseResult, Vec<HistoryRow>)> {
+    if specs.len() > 1 {
+        let own: Option<Vec<Box<dyn Backend>>> = specs.iter().map(|_| backend.for_one_case()).collect();
+        if let Some(mut own) = own {
+            return specs
+                .par_iter()
+                .zip(own.par_iter_mut())
+                .with_max_len(1)
+                .map(|(s, b)| run_lockstep(std::slice::from_ref(s), b.as_mut(), opts).remove(0))
+                .collect();
+        }
+    }
+    run_lockstep(specs, backend, opts)
+}
+
+/// [`run_batch`] in lockstep: the cases' set-ups in parallel, then at every Newton
+/// iteration all unconverged cases' bearings and meshes in one backend call, the
+/// Newton updates and the step closings in parallel over the cases.
+fn run_lockstep(
+    specs: &[CaseSpec],
+    backend: &mut dyn Backend,
+    opts: &RunOptions,
+) -> Vec<(CaseResult, Vec<HistoryRow>)> {
     let t0 = Instant::now();
+    let (runs, errors) = match step_lockstep(specs, backend, opts, t0) {
+        Ok(stepped) => stepped,
+        Err(err) => {
+            return specs
+                .iter()
+                .map(|s| (failed_result(s, &err, 0.0), Vec::new()))
+                .collect()
+        }
+    };
+    let wall = t0.elapsed().as_secs_f64() / specs.len().max(1) as f64;
+    specs
+        .iter()
+        .enumerate()
+        .map(|(i, s)| match (&runs[i], &errors[i]) {
+            (Some(c), _) if c.step < c.total_steps => {
+                let e = DynamicsError::Incomplete {
+                    steps: c.step,
+                    total: c.total_steps,
+                };
+                (failed_result(s, &e, wall), Vec::new())
+            }
+            (Some(c), _) => (c.result(wall), c.acc.history.clone()),
+            (None, Some(e)) => (failed_result(s, e, wall), Vec::new()),
+            (None, None) => unreachable!("each case is a run or an error"),
+        })
+        .collect()
+}
+
+/// The cases and steps of [`run_lockstep`]: each case's run at its end (`None` with its
+/// error when it failed); `Err` when the backend refused the batch's bearings.
+#[allow(clippy::type_complexity)]
+fn step_lockstep(
+    specs: &[CaseSpec],
+    backend: &mut dyn Backend,
+    opts: &RunOptions,
+    t0: Instant,
+) -> Result<(Vec<Option<CaseRun>>, Vec<Option<DynamicsError>>), DynamicsError> {
     // Static starts in parallel.
     let built: Vec<Result<CaseRun, DynamicsError>> = specs.par_iter().map(|s| CaseRun::new(s, opts)).collect();
     let mut runs: Vec<Option<CaseRun>> = Vec::with_capacity(specs.len());
@@ -832,13 +902,7 @@ pub fn run_batch(
         }
     }
     if !bearings.is_empty() {
-        if let Err(e) = backend.set_bearings(&bearings) {
-            let err = DynamicsError::Bearing(e);
-            return specs
-                .iter()
-                .map(|s| (failed_result(s, &err, 0.0), Vec::new()))
-                .collect();
-        }
+        backend.set_bearings(&bearings).map_err(DynamicsError::Bearing)?;
     }
 
     let total = runs.iter().flatten().map(|c| c.total_steps).max().unwrap_or(0);
@@ -941,23 +1005,54 @@ pub fn run_batch(
             }
         }
     }
-    let wall = t0.elapsed().as_secs_f64() / specs.len().max(1) as f64;
-    specs
-        .iter()
-        .enumerate()
-        .map(|(i, s)| match (&runs[i], &errors[i]) {
-            (Some(c), _) if c.step < c.total_steps => {
-                let e = DynamicsError::Incomplete {
-                    steps: c.step,
-                    total: c.total_steps,
-                };
-                (failed_result(s, &e, wall), Vec::new())
-            }
-            (Some(c), _) => (c.result(wall), c.acc.history.clone()),
-            (None, Some(e)) => (failed_result(s, e, wall), Vec::new()),
-            (None, None) => unreachable!("each case is a run or an error"),
-        })
-        .collect()
+    Ok((runs, errors))
+}
+
+/// One case as it stands in flight at the end of its steps, kept instead of its
+/// result, with the backend of its own that answered it where the backend gives one
+/// ([`Backend::for_one_case`]): what one case in flight holds in memory (the reduced
+/// system, the steppers, the mesh and the bearings, the slices, the accumulators; the
+/// full model's matrices and the reduction basis are freed after the set-up). Built
+/// by [`hold_case`] for the dry run's memory estimate.
+pub struct HeldCase {
+    run: Option<CaseRun>,
+    _backend: Option<Box<dyn Backend>>,
+}
+
+impl HeldCase {
+    /// Bytes held now by the per-step output accumulator (the DTE of each step of the
+    /// output window, f64), which grows with the window; see [`output_window_bytes`].
+    pub fn output_window_bytes(&self) -> usize {
+        self.run
+            .as_ref()
+            .map_or(0, |r| r.acc.dte.capacity() * std::mem::size_of::<f64>())
+    }
+
+    /// Whether the case ran to its end (a failed case holds nothing).
+    pub fn completed(&self) -> bool {
+        self.run.as_ref().is_some_and(|r| r.step == r.total_steps)
+    }
+}
+
+/// Bytes the per-step output accumulator of one case holds at the end of an output
+/// window of `window_steps` steps (f64 per step, a vector grown by doubling).
+pub fn output_window_bytes(window_steps: usize) -> usize {
+    window_steps.max(1).next_power_of_two() * std::mem::size_of::<f64>()
+}
+
+/// Runs `spec` as [`run_batch`] runs a case of a batch (alone on a backend of its own
+/// where `backend` gives one, else on `backend`), without a history, and holds it at
+/// the end of its steps instead of returning its result.
+pub fn hold_case(spec: &CaseSpec, backend: &mut dyn Backend) -> HeldCase {
+    let mut own = backend.for_one_case();
+    let b: &mut dyn Backend = match own.as_mut() {
+        Some(b) => b.as_mut(),
+        None => backend,
+    };
+    let run = step_lockstep(std::slice::from_ref(spec), b, &RunOptions::default(), Instant::now())
+        .ok()
+        .and_then(|(mut runs, _)| runs.pop().flatten());
+    HeldCase { run, _backend: own }
 }
 
 /// Fails every case of the batch still running with [`DynamicsError::CaseTimeout`].

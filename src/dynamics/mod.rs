@@ -11,7 +11,7 @@ pub mod results;
 pub mod shared_setup;
 pub mod static_start;
 
-pub use integrator::{run_batch, run_case, RunOptions};
+pub use integrator::{hold_case, output_window_bytes, run_batch, run_case, HeldCase, RunOptions};
 pub use model::{CaseModel, CaseSpec};
 pub use results::{BearingResult, CaseResult, HistoryRow};
 pub use static_start::{static_start, StaticState};

@@ -246,7 +246,7 @@ pub struct SweepRunner<'a> {
     pub shard: Option<Shard>,
     /// Continue a directory of the same spec.
     pub resume: bool,
-    /// Cases per lockstep batch (one fsync each).
+    /// Cases per batch (one fsync each; in lockstep on the batch backends).
     pub batch_size: usize,
     /// Backend.
     pub backend: BackendChoice,
@@ -257,12 +257,61 @@ pub struct SweepRunner<'a> {
     pub case_timeout_s: Option<f64>,
 }
 
-/// Default cases per batch: the spec's, else 2 × the cores.
-pub fn default_batch_size(sweep: &Sweep) -> usize {
-    sweep
-        .spec
-        .batch_size
-        .unwrap_or_else(|| 2 * std::thread::available_parallelism().map_or(1, |n| n.get()))
+/// Cases per batch on the CPU backend, per thread. Its cases run alone, one per
+/// thread at a time ([`run_batch`]), so the batch sets only the fsync and how long the
+/// last case of a batch runs with the other cores idle: 8 per thread keeps that tail
+/// to ≈ 1/16 of a batch and a kill's loss to one batch.
+pub const CPU_BATCH_PER_THREAD: usize = 8;
+
+/// Cases per GPU batch by default. The batch advances in lockstep, one submission per
+/// Newton iteration holding all its cases' bearings (4 workgroups a case) and meshes;
+/// 4 096 cases are ≈ 16 k bearing workgroups and ≈ 4 k mesh workgroups per
+/// submission — enough to fill a GPU, within the 65 535 workgroups per dispatch
+/// dimension that every adapter grants (the executor splits larger dispatches) — and
+/// amortise the host's fixed cost per submission.
+pub const GPU_BATCH: usize = 4096;
+
+/// Host memory budget of one case in flight in a lockstep GPU batch (bytes): issue
+/// 14's target of 1 MiB (measured ≈ 0.25 MiB, docs/PERFORMANCE.md).
+pub const GPU_HOST_BYTES_PER_CASE: f64 = 1024.0 * 1024.0;
+
+/// Share of the host's available memory a GPU batch's cases may take.
+pub const GPU_HOST_MEMORY_SHARE: f64 = 0.25;
+
+/// The host's available memory (bytes), `MemAvailable` of /proc/meminfo (Linux).
+fn host_memory_available() -> Option<f64> {
+    let s = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let kib: f64 = s
+        .lines()
+        .find(|l| l.starts_with("MemAvailable:"))?
+        .split_whitespace()
+        .nth(1)?
+        .parse()
+        .ok()?;
+    Some(kib * 1024.0)
+}
+
+/// Default cases per batch: the spec's, else by backend. CPU (and `auto` without a
+/// hardware GPU): [`CPU_BATCH_PER_THREAD`] × the threads. GPU: [`GPU_BATCH`], bounded
+/// so that the batch's cases take at most [`GPU_HOST_MEMORY_SHARE`] of the host's
+/// available memory at [`GPU_HOST_BYTES_PER_CASE`] each, and at least 2 × the threads.
+pub fn default_batch_size(sweep: &Sweep, backend: BackendChoice) -> usize {
+    if let Some(b) = sweep.spec.batch_size {
+        return b;
+    }
+    let threads = rayon::current_num_threads().max(1);
+    let gpu = match backend {
+        BackendChoice::Cpu => false,
+        BackendChoice::Gpu => true,
+        BackendChoice::Auto => crate::gpu::hardware_available(),
+    };
+    if !gpu {
+        return CPU_BATCH_PER_THREAD * threads;
+    }
+    let by_memory = host_memory_available().map_or(GPU_BATCH, |b| {
+        (GPU_HOST_MEMORY_SHARE * b / GPU_HOST_BYTES_PER_CASE) as usize
+    });
+    GPU_BATCH.min(by_memory).max(2 * threads)
 }
 
 /// The cases of `shard` (all without one), in expansion order.
