@@ -1,13 +1,16 @@
 //! Cost of one coupled case (issue 5): the set-up (assembly, modal damping, static
 //! start with the thermal loop) and the time stepping, measured as two run lengths so
 //! that the per-case-step cost is their slope; and the f64 mesh contact of one case
+//! (issue 14); the per-case set-up cold and warm and one full-model eigenproblem
 //! (issue 14). `GEARSWEEP_BENCH_QUICK=1` shrinks it.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use gearsweep::backend::CpuBackend;
 use gearsweep::config::{builtin, BuiltinRig};
-use gearsweep::dynamics::{run_case, static_start, CaseModel, CaseSpec, RunOptions};
+use gearsweep::dynamics::reduction::Reduced;
+use gearsweep::dynamics::{run_case, shared_setup, static_start, CaseModel, CaseSpec, RunOptions};
 use gearsweep::gear::{MeshModel, Slice, Vec12};
+use gearsweep::shaft::modes::generalized_eigen;
 use std::hint::black_box;
 use std::time::Duration;
 
@@ -34,6 +37,35 @@ fn bench(c: &mut Criterion) {
             black_box(static_start(&mut m).unwrap());
         })
     });
+    // The per-case set-up (issue 14): the case model, the static start and the
+    // Craig–Bampton reduction, cold (every shared cache emptied first: the two dense
+    // eigenproblems and the static condensation are computed) and warm (the caches
+    // hold the rig: what a speed sweep pays per case), and one dense generalised
+    // eigenproblem of the full model (n ≈ 344).
+    let setup = |s: &CaseSpec| {
+        let mut m = CaseModel::new(s).unwrap();
+        let st = static_start(&mut m).unwrap();
+        let constant = &m.forces - &m.stiffness_couplings * &st.datum;
+        black_box(Reduced::new(&m, &constant, 6000.0).unwrap());
+    };
+    g.bench_function("setup_cold", |b| {
+        b.iter(|| {
+            shared_setup::clear();
+            setup(&spec(8))
+        })
+    });
+    setup(&spec(8));
+    let mut warm = spec(8);
+    warm.config.operating.speed_rad_s = 500.0;
+    g.bench_function("setup_warm_other_speed", |b| b.iter(|| setup(&warm)));
+    {
+        let m = CaseModel::new(&spec(8)).unwrap();
+        let (kbar, _) = m.mesh.averaged_matrices(64).unwrap();
+        let ksub = m.rig.subsystem_stiffness(&kbar);
+        g.bench_function(format!("generalized_eigen_{}dofs", m.dofs()), |b| {
+            b.iter(|| black_box(generalized_eigen(black_box(&m.mass), black_box(&ksub)).unwrap()))
+        });
+    }
     for periods in [8usize, 40] {
         g.bench_function(format!("run_case_{}_steps", periods * 64), |b| {
             b.iter(|| {

@@ -1,4 +1,5 @@
-//! Sharing the speed-independent set-up (modal damping, Craig–Bampton modes) across
+//! Sharing the speed-independent set-up (modal damping, Craig–Bampton modes, the
+//! static condensation of K_S + K_C: K_ii's factor and constraint modes) across
 //! the cases of a sweep changes no result: a short speed sweep (with a second torque,
 //! so that two rigs share the caches) run with sharing off, then with sharing on from
 //! empty caches and again from full ones, gives bit-identical records and histories
@@ -8,7 +9,7 @@
 
 use gearsweep::backend::CpuBackend;
 use gearsweep::config::{builtin, BuiltinRig};
-use gearsweep::dynamics::{run_batch, shared_setup, CaseResult, CaseSpec, HistoryRow, RunOptions};
+use gearsweep::dynamics::{condensation, run_batch, shared_setup, CaseResult, CaseSpec, HistoryRow, RunOptions};
 
 fn sweep() -> Vec<(CaseResult, Vec<HistoryRow>)> {
     let mut c = builtin(BuiltinRig::PaperSpur);
@@ -40,12 +41,18 @@ fn shared_setup_gives_identical_records() {
     shared_setup::clear();
     let unshared = sweep();
     assert!(shared_setup::modal_damping().is_empty(), "sharing off stores nothing");
+    assert!(condensation::cache().is_empty(), "sharing off stores nothing");
     shared_setup::set_sharing(true);
     let cold = sweep();
     // Two rigs (two torques): two damping matrices; the interface modes do not
     // depend on the torque (K_S + K_C, M), so one entry.
     assert_eq!(shared_setup::modal_damping().len(), 2);
     assert_eq!(shared_setup::interface_modes().len(), 1);
+    // K_S + K_C condensed for the static start (20 nonlinear DOFs and the brake) and for
+    // the Craig–Bampton reduction (the 20): torque-independent, so two entries.
+    assert_eq!(condensation::cache().len(), 2);
+    // The mesh at the rigid datum: one per torque.
+    assert_eq!(shared_setup::mesh_at_datum().len(), 2);
     let warm = sweep();
     for (name, shared) in [("cold caches", &cold), ("full caches", &warm)] {
         for ((a, ha), (b, hb)) in unshared.iter().zip(shared.iter()) {

@@ -4,6 +4,7 @@
 //!
 //! [`Backend`]: crate::backend::Backend
 
+pub mod condensation;
 pub mod integrator;
 pub mod model;
 pub mod reduction;

@@ -88,8 +88,23 @@ impl CaseModel {
             });
         }
         let rig = Rig::from_config(cfg)?;
-        let mesh = MeshModel::new(cfg, torque).map_err(crate::Error::from)?;
-        let (kbar, _) = mesh.averaged_matrices(64).map_err(crate::Error::from)?;
+        // The mesh at the rigid datum depends on gears, material and torque only: shared
+        // (keyed by the exact text of those inputs; uncached if they do not serialise).
+        let build = || {
+            let mesh = MeshModel::new(cfg, torque).map_err(crate::Error::from)?;
+            let (kbar, fbar) = mesh.averaged_matrices(64).map_err(crate::Error::from)?;
+            Ok::<_, DynamicsError>((mesh, kbar, fbar))
+        };
+        let at_datum = match serde_json::to_string(&(&cfg.gears, &cfg.material)) {
+            Ok(inputs) => {
+                let mut key = super::shared_setup::Digest::default();
+                key.text(&inputs);
+                key.word(torque.to_bits());
+                super::shared_setup::mesh_at_datum().get_or_compute(key.key(), build)?
+            }
+            Err(_) => std::sync::Arc::new(build()?),
+        };
+        let (mesh, kbar) = (at_datum.0.clone(), at_datum.1);
         let n = rig.dof_count();
         let zeta = cfg.simulation.modal_damping_ratio;
         // C of (M, K_S + K̄_M + K_C, ζ) does not depend on the speed: shared across a sweep.

@@ -10,6 +10,7 @@
 //! forces Tᵀ F. Per time step the integrator then works on 20 + r + 1 unknowns
 //! instead of the full model's hundreds.
 
+use super::condensation::{submatrix, Condensation};
 use super::model::{CaseModel, NONLINEAR_DOFS};
 use super::DynamicsError;
 use crate::shaft::modes::generalized_eigen;
@@ -38,20 +39,13 @@ impl Reduced {
     pub fn new(model: &CaseModel, constant: &DVector<f64>, cutoff_hz: f64) -> Result<Self, DynamicsError> {
         let n = model.dofs();
         let b: Vec<usize> = model.nonlinear_dofs.to_vec();
-        let mut is_b = vec![false; n];
-        for &d in &b {
-            is_b[d] = true;
-        }
-        let interior: Vec<usize> = (0..n).filter(|&i| !is_b[i]).collect();
+        // K_ii's factor and Ψ = −K_ii⁻¹ K_ib depend on neither speed nor torque: shared.
+        let cond = Condensation::shared(&model.stiffness, &b)?;
+        let interior = &cond.interior;
         let ni = interior.len();
-        let sub =
-            |a: &DMatrix<f64>, r: &[usize], c: &[usize]| DMatrix::from_fn(r.len(), c.len(), |i, j| a[(r[i], c[j])]);
-        let k = &model.stiffness;
-        let kii = sub(k, &interior, &interior);
-        let kib = sub(k, &interior, &b);
-        let mii = sub(&model.mass, &interior, &interior);
-        let chol = kii.clone().cholesky().ok_or(DynamicsError::Singular)?;
-        let psi = -chol.solve(&kib);
+        let kii = submatrix(&model.stiffness, interior, interior);
+        let mii = submatrix(&model.mass, interior, interior);
+        let (chol, psi) = (&cond.chol, &cond.psi);
         // The modes of (M_ii, K_ii) do not depend on the speed: shared across a sweep.
         let modes = super::shared_setup::interface_modes()
             .get_or_compute(super::shared_setup::Key::new(&[&mii, &kii], &[]), || {

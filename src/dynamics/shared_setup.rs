@@ -14,7 +14,6 @@
 
 use nalgebra::DMatrix;
 use std::collections::VecDeque;
-use std::hash::Hasher;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 
@@ -35,30 +34,72 @@ pub fn sharing() -> bool {
     SHARING.load(Ordering::SeqCst)
 }
 
-/// The key of a computation: a 128-bit digest (two SipHash-1-3 streams with distinct
-/// prefixes) of the shapes and bits of its inputs. Only the digest is stored (an entry
-/// keeps no copy of its n × n inputs); two different inputs share a key with a
-/// probability of about 2⁻¹²⁸ per pair.
+/// The key of a computation: a 128-bit digest (two multiplicative streams with
+/// distinct constants, see [`Digest`]) of the shapes and bits of its inputs. Only the
+/// digest is stored (an entry keeps no copy of its n × n inputs); two different inputs
+/// share a key with a probability of about 2⁻¹²⁸ per pair, and inputs that differ in
+/// one word never do.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub struct Key([u64; 2]);
+
+/// Two streams h ← (h ⊕ mix(w)) · P over 64-bit words w, mix a bijection
+/// (w · C ⊕ its high half): each step is a bijection of the state for a fixed word and
+/// of the word for a fixed state, so inputs that differ in one word always give
+/// different digests. ≈ 5 instructions a word and stream (SipHash-1-3, used before,
+/// took ≈ 70: 60 M instructions of a warm set-up went to hashing).
+#[derive(Debug, Clone, Copy)]
+pub struct Digest([u64; 2]);
+
+impl Default for Digest {
+    fn default() -> Self {
+        Digest([0x6765_6172_7377_6565, 0x9e37_79b9_7f4a_7c15])
+    }
+}
+
+impl Digest {
+    const C: [u64; 2] = [0xff51_afd7_ed55_8ccd, 0xc4ce_b9fe_1a85_ec53];
+    const P: [u64; 2] = [0x0000_0100_0000_01b3, 0x2545_f491_4f6c_dd1d];
+
+    /// Feeds one word.
+    #[inline]
+    pub fn word(&mut self, w: u64) {
+        for s in 0..2 {
+            let m = w.wrapping_mul(Self::C[s]);
+            let m = m ^ (m >> 32);
+            self.0[s] = (self.0[s] ^ m).wrapping_mul(Self::P[s]);
+        }
+    }
+
+    /// Feeds a matrix: its shape, then every entry's bits (column-major).
+    pub fn matrix(&mut self, m: &DMatrix<f64>) {
+        self.word(m.nrows() as u64);
+        self.word(m.ncols() as u64);
+        m.iter().for_each(|x| self.word(x.to_bits()));
+    }
+
+    /// Feeds a text: its length, then its bytes in 8-byte words (zero-padded).
+    pub fn text(&mut self, t: &str) {
+        self.word(t.len() as u64);
+        for c in t.as_bytes().chunks(8) {
+            let mut w = [0u8; 8];
+            w[..c.len()].copy_from_slice(c);
+            self.word(u64::from_le_bytes(w));
+        }
+    }
+
+    /// The key of what was fed.
+    pub fn key(&self) -> Key {
+        Key(self.0)
+    }
+}
 
 impl Key {
     /// Key of the matrices `mats` (shape and every entry's bits) and the scalars `scalars`.
     pub fn new(mats: &[&DMatrix<f64>], scalars: &[f64]) -> Self {
-        let mut h = [0u64, 1].map(|seed| {
-            let mut h = std::collections::hash_map::DefaultHasher::new();
-            h.write_u64(0x6765_6172_7377_6565 ^ seed);
-            h
-        });
-        for h in &mut h {
-            for m in mats {
-                h.write_usize(m.nrows());
-                h.write_usize(m.ncols());
-                m.iter().for_each(|x| h.write_u64(x.to_bits()));
-            }
-            scalars.iter().for_each(|x| h.write_u64(x.to_bits()));
-        }
-        Key(h.map(|h| h.finish()))
+        let mut d = Digest::default();
+        mats.iter().for_each(|m| d.matrix(m));
+        scalars.iter().for_each(|x| d.word(x.to_bits()));
+        d.key()
     }
 }
 
@@ -142,10 +183,23 @@ pub fn interface_modes() -> &'static SetupCache<crate::shaft::Modes> {
     C.get_or_init(SetupCache::default)
 }
 
-/// Drops every shared set-up entry (both caches).
+/// The mesh element at the rigid datum (before the static start moves it) with its
+/// averaged matrices K̄_M, F̄_M over 64 positions: they depend on the gears, the
+/// material and the torque, not on the speed (the profiles' rack rolling, the pair
+/// stiffness table and the 64 quasi-static contacts: ≈ 50 M instructions a case).
+pub fn mesh_at_datum() -> &'static SetupCache<(crate::gear::MeshModel, crate::gear::Mat12, crate::gear::Vec12)> {
+    type V = (crate::gear::MeshModel, crate::gear::Mat12, crate::gear::Vec12);
+    static C: std::sync::OnceLock<SetupCache<V>> = std::sync::OnceLock::new();
+    C.get_or_init(SetupCache::default)
+}
+
+/// Drops every shared set-up entry (these caches and the rigs' static condensations,
+/// [`super::condensation::cache`]).
 pub fn clear() {
     modal_damping().clear();
     interface_modes().clear();
+    mesh_at_datum().clear();
+    super::condensation::cache().clear();
 }
 
 #[cfg(test)]

@@ -6,6 +6,7 @@
 //! centres; it updates the centre distance and the misalignments of the mesh, which
 //! is rebuilt on it, and X is measured from it.
 
+use super::condensation::{Condensation, Condensed};
 use super::model::CaseModel;
 use super::DynamicsError;
 use crate::bearing::{film_limit, Method, ThermalOptions, DEFAULT_NODES};
@@ -66,7 +67,7 @@ fn solvers(bearings: &[Bearing; 4]) -> Result<Vec<ReynoldsSolver>, DynamicsError
 #[allow(clippy::too_many_arguments)]
 fn solve_static(
     journal: &[bool; 4],
-    k_lu: &nalgebra::LU<f64, nalgebra::Dyn, nalgebra::Dyn>,
+    k: &Condensed<'_>,
     f: &DVector<f64>,
     bdofs: &[usize; 8],
     datum_b: &SVector<f64, 8>,
@@ -75,13 +76,10 @@ fn solve_static(
     mu: &[f64; 4],
     start: Option<SVector<f64, 8>>,
 ) -> Result<(DVector<f64>, [[f64; 2]; 4]), DynamicsError> {
-    let n = f.len();
-    let x_lin = k_lu.solve(f).ok_or(DynamicsError::Singular)?;
-    let mut e = DMatrix::zeros(n, 8);
-    for (j, d) in bdofs.iter().enumerate() {
-        e[(*d, j)] = 1.0;
-    }
-    let phi = k_lu.solve(&e).ok_or(DynamicsError::Singular)?;
+    let x_lin = k.solve(f).ok_or(DynamicsError::Singular)?;
+    // The bearing DOFs are boundary positions 12..20 of the condensation (see `Static`).
+    let bcols: [usize; 8] = std::array::from_fn(|j| 12 + j);
+    let phi = k.solve_boundary_units(&bcols).ok_or(DynamicsError::Singular)?;
     let g: SMatrix<f64, 8, 8> = SMatrix::from_fn(|i, j| phi[(bdofs[i], j)]);
     let y_lin: SVector<f64, 8> = SVector::from_fn(|i, _| x_lin[bdofs[i]]);
     let mut y = match start {
@@ -182,16 +180,41 @@ fn solve_static(
     unreachable!("loop returns")
 }
 
-/// K_S + K_C + K̄_M with the torsional datum and the bearing split stiffness.
-fn static_stiffness(model: &CaseModel, kbar: &SMatrix<f64, 12, 12>, bdofs: &[usize; 8]) -> DMatrix<f64> {
-    let mut k = model.stiffness.clone();
-    model.rig.add_mesh_coupling(&mut k, kbar);
-    let brake = model.rig.machine_dof(crate::shaft::ShaftId::Gear);
-    k[(brake, brake)] += TORSIONAL_DATUM;
-    for d in bdofs {
-        k[(*d, *d)] += BEARING_SPLIT;
+/// K_S + K_C condensed onto the 20 nonlinear DOFs (mesh element, then the bearings'
+/// (u_x, u_y)) and the brake rotation: shared by every case of the rig (it depends on
+/// neither speed nor torque). What the static start adds to K (the averaged mesh
+/// K̄_M, the torsional datum and the bearing split stiffness) acts on those DOFs only,
+/// so each of its iterations factors a 21 × 21 matrix instead of the full n × n one.
+struct Static {
+    cond: std::sync::Arc<Condensation>,
+}
+
+impl Static {
+    fn new(model: &CaseModel) -> Result<Self, DynamicsError> {
+        let brake = model.rig.machine_dof(crate::shaft::ShaftId::Gear);
+        let mut boundary = model.nonlinear_dofs.to_vec();
+        debug_assert!(!boundary.contains(&brake));
+        boundary.push(brake);
+        Ok(Static {
+            cond: Condensation::shared(&model.stiffness, &boundary)?,
+        })
     }
-    k
+
+    /// K_S + K_C + K̄_M with the torsional datum and the bearing split stiffness, factored.
+    fn factor(&self, kbar: &SMatrix<f64, 12, 12>) -> Condensed<'_> {
+        let nb = self.cond.boundary.len();
+        let mut delta = DMatrix::zeros(nb, nb);
+        for a in 0..12 {
+            for b in 0..12 {
+                delta[(a, b)] += kbar[(a, b)];
+            }
+        }
+        delta[(nb - 1, nb - 1)] += TORSIONAL_DATUM;
+        for d in 12..20 {
+            delta[(d, d)] += BEARING_SPLIT;
+        }
+        self.cond.factor(&delta)
+    }
 }
 
 /// Rigid-body datum X_R of both shafts from the absolute journal centres.
@@ -238,20 +261,20 @@ pub fn static_start(model: &mut CaseModel) -> Result<StaticState, DynamicsError>
     let mut datum_x = DVector::zeros(n);
     let mut lines = [[0.0; 4]; 2];
     let mut sol = solvers(&model.bearings)?;
+    let stat = Static::new(model)?;
     let mut start: Option<SVector<f64, 8>> = None;
     let mut thermal_iterations = 0;
     let mut grooves_set = false;
     for _ in 0..40 {
         // Linear system with the averaged mesh on the current datum.
         let (kbar, fbar) = model.mesh.averaged_matrices(64).map_err(crate::Error::from)?;
-        let k = static_stiffness(model, &kbar, &bdofs);
+        let k = stat.factor(&kbar);
         let mut f = model.forces.clone() - &model.stiffness_couplings * &datum_x;
         for (i, d) in model.rig.mesh_dofs().iter().enumerate() {
             f[*d] += fbar[i];
         }
-        let lu = k.lu();
         let datum_b: SVector<f64, 8> = SVector::from_fn(|i, _| datum_x[bdofs[i]]);
-        let (x, forces) = solve_static(&model.journal, &lu, &f, &bdofs, &datum_b, &mut sol, &omega, &mu, start)?;
+        let (x, forces) = solve_static(&model.journal, &k, &f, &bdofs, &datum_b, &mut sol, &omega, &mu, start)?;
         let journals: [[f64; 2]; 4] = std::array::from_fn(|b| {
             [
                 datum_b[2 * b] + x[bdofs[2 * b]],
@@ -315,23 +338,13 @@ pub fn static_start(model: &mut CaseModel) -> Result<StaticState, DynamicsError>
     }
     // Final solve on the converged datum and viscosities.
     let (kbar, fbar) = model.mesh.averaged_matrices(64).map_err(crate::Error::from)?;
-    let k = static_stiffness(model, &kbar, &bdofs);
+    let k = stat.factor(&kbar);
     let mut f = model.forces.clone() - &model.stiffness_couplings * &datum_x;
     for (i, d) in model.rig.mesh_dofs().iter().enumerate() {
         f[*d] += fbar[i];
     }
     let datum_b: SVector<f64, 8> = SVector::from_fn(|i, _| datum_x[bdofs[i]]);
-    let (x, forces) = solve_static(
-        &model.journal,
-        &k.lu(),
-        &f,
-        &bdofs,
-        &datum_b,
-        &mut sol,
-        &omega,
-        &mu,
-        start,
-    )?;
+    let (x, forces) = solve_static(&model.journal, &k, &f, &bdofs, &datum_b, &mut sol, &omega, &mu, start)?;
     let journals: [[f64; 2]; 4] = std::array::from_fn(|b| {
         [
             datum_b[2 * b] + x[bdofs[2 * b]],

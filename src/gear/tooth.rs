@@ -70,6 +70,99 @@ fn profile_key(pair: &GearPairGeometry, g: &GearGeometry) -> ProfileKey {
     .map(f64::to_bits)
 }
 
+/// Margin (rad) of the pruning bound in [`envelope`]: far above the rounding of
+/// `atan2`, `tan` and one division (≈ 1e-16 rad), so a pruned segment provably lies
+/// below the envelope.
+const PRUNE_MARGIN: f64 = 1e-9;
+
+/// Envelope of the rolled tool outline: at each radius of `radii`, the largest polar
+/// angle (from +y towards +x, rad) the outline (rack coordinates (u, v)) takes over the
+/// 4 001 roll positions on the reference circle of radius `r` (transverse module `mt`),
+/// on segments that cross the radii from `rf` to `ra` (m).
+///
+/// With `prune`, every 16th position is rolled first, then the others, and a segment
+/// whose end points both lie at polar angles below the envelope so far (less
+/// [`PRUNE_MARGIN`], tested on x/y against tan(θ) without `atan2`) at every radius it
+/// crosses is skipped: it cannot raise the maximum. The maximum of a set does not
+/// depend on the order it is taken in, so the result is the same bit for bit as
+/// without pruning (a test pins that), at ≈ 1/3 of the `atan2` calls.
+fn envelope(outline: &[(f64, f64)], radii: &[f64], r: f64, mt: f64, rf: f64, ra: f64, prune: bool) -> Vec<f64> {
+    let mut theta_max = vec![f64::NEG_INFINITY; radii.len()];
+    // tan(θ_max − margin) of the envelope after the coarse pass: a lower bound of
+    // tan(θ_max − margin) ever after (θ_max only grows). NaN: no bound (not reached).
+    let mut tan_bound = vec![f64::NAN; radii.len()];
+    let phi_max = 14.0 * mt / r;
+    let mut polar: Vec<(f64, f64, f64)> = vec![(0.0, 0.0, 0.0); outline.len()];
+    let mut angle: Vec<f64> = vec![f64::NAN; outline.len()];
+    const COARSE: usize = 16;
+    let coarse = (0..=ROLL_STEPS).step_by(COARSE);
+    let fine = (0..=ROLL_STEPS).filter(|s| s % COARSE != 0);
+    let order: Vec<(usize, bool)> = if prune {
+        coarse.map(|s| (s, false)).chain(fine.map(|s| (s, true))).collect()
+    } else {
+        (0..=ROLL_STEPS).map(|s| (s, false)).collect()
+    };
+    let mut bounds_set = false;
+    for (s, pruning) in order {
+        if pruning && !bounds_set {
+            bounds_set = true;
+            for (b, &t) in tan_bound.iter_mut().zip(&theta_max) {
+                let t = t - PRUNE_MARGIN;
+                if t.is_finite() && t.abs() < 1.5 {
+                    *b = t.tan();
+                }
+            }
+        }
+        let phi = -phi_max + 2.0 * phi_max * s as f64 / ROLL_STEPS as f64;
+        let (sn, cs) = phi.sin_cos();
+        for (p, &(u, v)) in polar.iter_mut().zip(outline) {
+            let x0 = u + r * phi;
+            let y0 = r + v;
+            let x = cs * x0 - sn * y0;
+            let y = sn * x0 + cs * y0;
+            // (radius, x, y): the polar angle is taken below only for points of
+            // segments that cross [r_f, r_a] — most positions lie outside.
+            *p = ((x * x + y * y).sqrt(), x, y);
+        }
+        // Polar angles on demand, each point's at most once per position (a point
+        // ends one segment and starts the next).
+        angle.iter_mut().for_each(|a| *a = f64::NAN);
+        for j in 0..polar.len().saturating_sub(1) {
+            let ((r0, x0, y0), (r1, x1, y1)) = (polar[j], polar[j + 1]);
+            let (lo, hi) = if r0 <= r1 { (r0, r1) } else { (r1, r0) };
+            if hi < rf || lo > ra {
+                continue;
+            }
+            let k0 = radii.partition_point(|&x| x < lo);
+            let k1 = radii.partition_point(|&x| x <= hi);
+            if pruning && y0 > 0.0 && y1 > 0.0 {
+                // Both ends below tan(θ_max − margin) at every radius crossed: skip.
+                let q = (x0 / y0).max(x1 / y1);
+                if tan_bound[k0..k1].iter().all(|&b| q < b) {
+                    continue;
+                }
+            }
+            if angle[j].is_nan() {
+                angle[j] = x0.atan2(y0);
+            }
+            angle[j + 1] = x1.atan2(y1);
+            let (t0, t1) = (angle[j], angle[j + 1]);
+            for k in k0..k1 {
+                let f = if (r1 - r0).abs() > 0.0 {
+                    (radii[k] - r0) / (r1 - r0)
+                } else {
+                    0.0
+                };
+                let t = t0 + f * (t1 - t0);
+                if t > theta_max[k] {
+                    theta_max[k] = t;
+                }
+            }
+        }
+    }
+    theta_max
+}
+
 impl ToothProfile {
     /// Generates the transverse profile of `g` in the pair `pair` (memoised per process
     /// on the inputs it depends on; the result is the same bit for bit).
@@ -94,6 +187,11 @@ impl ToothProfile {
 
     /// Generates the transverse profile of `g` in the pair `pair`, always rolling the rack.
     pub fn generate_uncached(pair: &GearPairGeometry, g: &GearGeometry, key: &str) -> Result<Self, ConfigError> {
+        Self::generate_with(pair, g, key, true)
+    }
+
+    /// [`ToothProfile::generate_uncached`], the envelope pruned or not (see [`envelope`]).
+    fn generate_with(pair: &GearPairGeometry, g: &GearGeometry, key: &str, prune: bool) -> Result<Self, ConfigError> {
         let z = g.teeth as f64;
         let r = g.r();
         let mt = pair.transverse_module;
@@ -143,53 +241,10 @@ impl ToothProfile {
                 rf + (ra - rf) * t * t * (3.0 - 2.0 * t) * 0.5 + (ra - rf) * 0.5 * t
             })
             .collect();
-        let mut theta_max = vec![f64::NEG_INFINITY; RADII];
-        let phi_max = 14.0 * mt / r;
-        let mut polar: Vec<(f64, f64, f64)> = vec![(0.0, 0.0, 0.0); outline.len()];
-        let mut angle: Vec<f64> = vec![f64::NAN; outline.len()];
-        for s in 0..=ROLL_STEPS {
-            let phi = -phi_max + 2.0 * phi_max * s as f64 / ROLL_STEPS as f64;
-            let (sn, cs) = phi.sin_cos();
-            for (p, &(u, v)) in polar.iter_mut().zip(&outline) {
-                let x0 = u + r * phi;
-                let y0 = r + v;
-                let x = cs * x0 - sn * y0;
-                let y = sn * x0 + cs * y0;
-                // (radius, x, y): the polar angle is taken below only for points of
-                // segments that cross [r_f, r_a] — most positions lie outside.
-                *p = ((x * x + y * y).sqrt(), x, y);
-            }
-            // Polar angles on demand, each point's at most once per position (a point
-            // ends one segment and starts the next).
-            angle.iter_mut().for_each(|a| *a = f64::NAN);
-            for j in 0..polar.len().saturating_sub(1) {
-                let ((r0, x0, y0), (r1, x1, y1)) = (polar[j], polar[j + 1]);
-                let (lo, hi) = if r0 <= r1 { (r0, r1) } else { (r1, r0) };
-                if hi < rf || lo > ra {
-                    continue;
-                }
-                if angle[j].is_nan() {
-                    angle[j] = x0.atan2(y0);
-                }
-                angle[j + 1] = x1.atan2(y1);
-                let (t0, t1) = (angle[j], angle[j + 1]);
-                let k0 = radii.partition_point(|&x| x < lo);
-                let k1 = radii.partition_point(|&x| x <= hi);
-                for k in k0..k1 {
-                    let f = if (r1 - r0).abs() > 0.0 {
-                        (radii[k] - r0) / (r1 - r0)
-                    } else {
-                        0.0
-                    };
-                    let t = t0 + f * (t1 - t0);
-                    if t > theta_max[k] {
-                        theta_max[k] = t;
-                    }
-                }
-            }
-        }
+        let theta_max = envelope(&outline, &radii, r, mt, rf, ra, prune);
         // The tip line generates the root circle itself: at R = r_f the space ends
         // where the fillet leaves the root circle.
+        let mut theta_max = theta_max;
         if !theta_max[0].is_finite() {
             theta_max[0] = theta_max[1];
         }
@@ -273,6 +328,25 @@ mod tests {
         (0..=50)
             .map(|k| p.psi(p.rf + (p.ra - p.rf) * k as f64 / 50.0))
             .collect()
+    }
+
+    /// The pruned envelope is the plain one bit for bit (the maximum of the same
+    /// candidates; see `envelope`): spur and helical paper gears, and a hob with half
+    /// the tip radius (another fillet). Tolerance: none.
+    #[test]
+    fn pruned_envelope_is_the_plain_one() {
+        let spur = builtin(BuiltinRig::PaperSpur);
+        let mut small_tip = spur.clone();
+        small_tip.gears.pinion.rack_tip_radius_coefficient *= 0.5;
+        for cfg in [spur, builtin(BuiltinRig::PaperHelical), small_tip] {
+            let pair = GearPairGeometry::from_config(&cfg.gears).unwrap();
+            for g in [&pair.pinion, &pair.gear] {
+                let plain = ToothProfile::generate_with(&pair, g, "g", false).unwrap();
+                let pruned = ToothProfile::generate_with(&pair, g, "g", true).unwrap();
+                let bits = |p: &ToothProfile| p.psi.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(&plain), bits(&pruned));
+            }
+        }
     }
 
     #[test]
