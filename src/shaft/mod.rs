@@ -45,12 +45,6 @@ pub enum ShaftError {
         /// Number of DOFs.
         dofs: usize,
     },
-    /// The symmetric eigensolver did not converge (not seen on finite matrices).
-    #[error("the eigenproblem of {dofs} DOFs did not converge (non-finite mass or stiffness entries?)")]
-    EigenNotConverged {
-        /// Number of DOFs.
-        dofs: usize,
-    },
     /// M and K differ in size or are not square.
     #[error("matrix sizes differ: mass {mass:?}, stiffness {stiffness:?}")]
     Dimensions {

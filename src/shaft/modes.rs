@@ -51,16 +51,7 @@ impl Modes {
 
 /// Solves K φ = ω² M φ for symmetric K (positive semi-definite) and symmetric
 /// positive definite M. Both are symmetrised first ((A + Aᵀ)/2).
-///
-/// Dense and blocked (faer): M = L Lᵀ, A = L⁻¹ K L⁻ᵀ by two triangular solves, the
-/// self-adjoint eigendecomposition A = Y Λ Yᵀ (Householder tridiagonalisation and a
-/// divide-and-conquer solve, LAPACK's `dsyevd` scheme), φ = L⁻ᵀ Y. The eigenvalues are
-/// ascending. nalgebra's `SymmetricEigen` (used before) took ≈ 0.6 G instructions per
-/// problem at n ≈ 344, this ≈ 4× fewer; the two agree to rounding (eigenvectors up to
-/// sign within a cluster).
 pub fn generalized_eigen(m: &DMatrix<f64>, k: &DMatrix<f64>) -> Result<Modes, ShaftError> {
-    use faer::linalg::triangular_solve::{solve_lower_triangular_in_place, solve_upper_triangular_in_place};
-    use faer::{Mat, Par, Side};
     let n = m.nrows();
     if m.ncols() != n || k.nrows() != n || k.ncols() != n {
         return Err(ShaftError::Dimensions {
@@ -68,28 +59,31 @@ pub fn generalized_eigen(m: &DMatrix<f64>, k: &DMatrix<f64>) -> Result<Modes, Sh
             stiffness: (k.nrows(), k.ncols()),
         });
     }
-    let not_pd = || ShaftError::MassNotPositiveDefinite { dofs: n };
-    let ms = Mat::<f64>::from_fn(n, n, |i, j| 0.5 * (m[(i, j)] + m[(j, i)]));
-    let ks = Mat::<f64>::from_fn(n, n, |i, j| 0.5 * (k[(i, j)] + k[(j, i)]));
-    if (0..n).any(|i| !(ms[(i, i)] > 0.0)) {
-        return Err(not_pd());
+    let ms = (m + m.transpose()) * 0.5;
+    let ks = (k + k.transpose()) * 0.5;
+    let chol = ms.cholesky().ok_or(ShaftError::MassNotPositiveDefinite { dofs: n })?;
+    let l = chol.l();
+    // A = L⁻¹ K L⁻ᵀ
+    let x = l
+        .solve_lower_triangular(&ks)
+        .ok_or(ShaftError::MassNotPositiveDefinite { dofs: n })?;
+    let a = l
+        .solve_lower_triangular(&x.transpose())
+        .ok_or(ShaftError::MassNotPositiveDefinite { dofs: n })?;
+    let a = (&a + a.transpose()) * 0.5;
+    let eig = a.symmetric_eigen();
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by(|&i, &j| eig.eigenvalues[i].total_cmp(&eig.eigenvalues[j]));
+    let eigenvalues = order.iter().map(|&i| eig.eigenvalues[i]).collect();
+    let mut y = DMatrix::zeros(n, n);
+    for (c, &i) in order.iter().enumerate() {
+        y.set_column(c, &eig.eigenvectors.column(i));
     }
-    let llt = ms.llt(Side::Lower).map_err(|_| not_pd())?;
-    let l = llt.L();
-    // A = L⁻¹ K L⁻ᵀ = L⁻¹ (L⁻¹ K)ᵀ (K symmetric), symmetrised.
-    let mut x = ks;
-    solve_lower_triangular_in_place(l, x.as_mut(), Par::Seq);
-    let mut a = x.transpose().to_owned();
-    solve_lower_triangular_in_place(l, a.as_mut(), Par::Seq);
-    let a = Mat::<f64>::from_fn(n, n, |i, j| 0.5 * (a[(i, j)] + a[(j, i)]));
-    let eig = a
-        .self_adjoint_eigen(Side::Lower)
-        .map_err(|_| ShaftError::EigenNotConverged { dofs: n })?;
-    let eigenvalues: Vec<f64> = eig.S().column_vector().iter().copied().collect();
-    // φ = L⁻ᵀ Y
-    let mut y = eig.U().to_owned();
-    solve_upper_triangular_in_place(l.transpose(), y.as_mut(), Par::Seq);
-    let shapes = DMatrix::from_fn(n, n, |i, j| y[(i, j)]);
+    // φ = L⁻ᵀ y
+    let shapes = l
+        .transpose()
+        .solve_upper_triangular(&y)
+        .ok_or(ShaftError::MassNotPositiveDefinite { dofs: n })?;
     Ok(Modes { eigenvalues, shapes })
 }
 
