@@ -1,7 +1,7 @@
 //! Cost of one coupled case (issue 5): the set-up (assembly, modal damping, static
 //! start with the thermal loop) and the time stepping, measured as two run lengths so
-//! that the per-case-step cost is their slope; and the f64 mesh contact of one case
-//! (issue 14). `GEARSWEEP_BENCH_QUICK=1` shrinks it.
+//! that the per-case-step cost is their slope; and the f64 mesh contact of one case,
+//! per slice and by contact-line moments (issue 14). `GEARSWEEP_BENCH_QUICK=1` shrinks it.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use gearsweep::backend::CpuBackend;
@@ -51,6 +51,10 @@ fn bench(c: &mut Criterion) {
     x[5] = qs.transmission_error / m.mesh.geometry.pinion.rb();
     g.bench_function(format!("mesh_contact_f64_{}slices", slices.len()), |b| {
         b.iter(|| black_box(MeshModel::contact_matrices(black_box(&slices), black_box(&x))))
+    });
+    // The same contact by contact-line moments (what the CPU backend evaluates).
+    g.bench_function(format!("mesh_contact_by_lines_f64_{}slices", slices.len()), |b| {
+        b.iter(|| black_box(MeshModel::contact_matrices_by_lines(black_box(&slices), black_box(&x))))
     });
     g.finish();
 }

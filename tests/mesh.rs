@@ -388,3 +388,101 @@ fn parabolic_relief_removes_less_than_linear_inside_the_zone() {
     );
     assert!((tip.0 - 20e-6).abs() < 1e-12 && (tip.1 - 20e-6).abs() < 1e-12);
 }
+
+/// The CPU backend's mesh contact by contact-line moments equals the per-slice sums of
+/// K_M = Σ k V Vᵀ, F_M = Σ k g V and the compressed-slice count (the reference the f32
+/// twin is tested against), on the paper rigs (spur and helical, with their tip
+/// reliefs, crowning and pitch errors) at 16 positions of one mesh period and at
+/// states around the quasi-static contact: loaded, partly lifted off, tilted. Source:
+/// the identity V(z) = A + ζB on one contact line (structure vector affine in z);
+/// tolerance 1e-11 of the largest entry (rounding of sums in another order, ~1e-14
+/// expected, so a missing slice or a wrong moment — ≥ 1e-3 of an entry — fails).
+#[test]
+fn contact_by_line_moments_equals_per_slice_sums() {
+    for rig in [BuiltinRig::PaperSpur, BuiltinRig::PaperHelical] {
+        let m = MeshModel::new(&builtin(rig), 1540.0).unwrap();
+        let rb1 = m.geometry.pinion.rb();
+        let (mut lines_seen, mut most) = (0, 0);
+        for i in 0..16 {
+            let xi = i as f64 / 16.0 + 0.013;
+            let qs = m.quasi_static(xi, m.design_force()).unwrap();
+            let slices = m.slices_at(xi);
+            let pairs: std::collections::BTreeSet<i64> = slices.iter().map(|s| s.pair).collect();
+            lines_seen += pairs.len();
+            most = most.max(pairs.len());
+            for (scale, tilt) in [(1.0, 0.0), (0.6, 0.0), (1.0, 2e-4), (1.3, -3e-4)] {
+                let mut x = Vec12::zeros();
+                x[5] = scale * qs.transmission_error / rb1;
+                x[3] = tilt;
+                x[10] = -0.5 * tilt;
+                x[1] = 3e-6 * scale;
+                let (k, f, n) = MeshModel::contact_matrices(&slices, &x);
+                let (kl, fl, nl) = MeshModel::contact_matrices_by_lines(&slices, &x);
+                assert_eq!(nl, n, "{rig:?} ξ = {xi}: compressed slices");
+                let ks = k.abs().max().max(1.0);
+                let fs = f.abs().max().max(1e-9);
+                assert!(
+                    (kl - k).abs().max() <= 1e-11 * ks,
+                    "{rig:?} ξ = {xi}: K_M differs by {:e} of {ks:e}",
+                    (kl - k).abs().max()
+                );
+                assert!(
+                    (fl - f).abs().max() <= 1e-11 * fs,
+                    "{rig:?} ξ = {xi}: F_M differs by {:e} of {fs:e}",
+                    (fl - f).abs().max()
+                );
+                assert_eq!(kl, kl.transpose(), "K_M symmetric");
+            }
+        }
+        // Every position has a contact line, and some have two at once (contact ratio > 1).
+        assert!(
+            lines_seen >= 16 && most >= 2,
+            "{rig:?}: {lines_seen} contact lines, at most {most} at once"
+        );
+    }
+}
+
+/// Slices that are not on one affine V(z) per tooth pair are summed slice by slice:
+/// every slice at z = 0 with its own V (as the twin tests' random slices) bit-equal to
+/// [`MeshModel::contact_matrices`] (same loop; tolerance 0), and a line whose middle
+/// slice is off the line of its ends by 1 % equal to the per-slice sums within 1e-11
+/// (moments through the ends would be off by ≈ 1 % of that slice's share, ≫ 1e-11).
+#[test]
+fn contact_by_lines_falls_back_to_slices_off_a_line() {
+    let m = MeshModel::new(&builtin(BuiltinRig::PaperHelical), 1540.0).unwrap();
+    let xi = 0.4;
+    let mut x = Vec12::zeros();
+    x[5] = 1.2 * m.quasi_static(xi, m.design_force()).unwrap().transmission_error / m.geometry.pinion.rb();
+    let slices = m.slices_at(xi);
+    let flat: Vec<_> = slices
+        .iter()
+        .cloned()
+        .map(|mut s| {
+            s.z = 0.0;
+            s
+        })
+        .collect();
+    assert_eq!(
+        MeshModel::contact_matrices_by_lines(&flat, &x),
+        MeshModel::contact_matrices(&flat, &x)
+    );
+    let mut bent = slices.clone();
+    let mut perturbed = 0;
+    let mut start = 0;
+    while start < bent.len() {
+        let len = bent[start..].iter().take_while(|s| s.pair == bent[start].pair).count();
+        if len >= 3 {
+            let mid = &mut bent[start + len / 2];
+            mid.v *= 1.01;
+            perturbed += 1;
+        }
+        start += len;
+    }
+    assert!(perturbed >= 1, "no line of 3 slices or more at ξ = {xi}");
+    let (k, f, n) = MeshModel::contact_matrices(&bent, &x);
+    let (kl, fl, nl) = MeshModel::contact_matrices_by_lines(&bent, &x);
+    assert_eq!(nl, n);
+    assert!(n > 0, "some slices in compression");
+    assert!((kl - k).abs().max() <= 1e-11 * k.abs().max());
+    assert!((fl - f).abs().max() <= 1e-11 * f.abs().max());
+}

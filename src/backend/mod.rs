@@ -152,8 +152,10 @@ impl Backend for CpuBackend {
     }
 
     fn mesh_contact(&mut self, queries: &[MeshQuery<'_>], out: &mut [MeshAnswer]) {
+        // By contact line (moments of the compressed slices), equal to the per-slice
+        // sums up to rounding; the f32 kernels and their twin stay per slice.
         queries.par_iter().zip(out.par_iter_mut()).for_each(|(q, o)| {
-            let (stiffness, force, active) = MeshModel::contact_matrices(q.slices, &q.x);
+            let (stiffness, force, active) = MeshModel::contact_matrices_by_lines(q.slices, &q.x);
             *o = MeshAnswer {
                 stiffness,
                 force,

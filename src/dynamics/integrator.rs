@@ -60,12 +60,22 @@ pub struct RunOptions {
     pub case_timeout_s: Option<f64>,
 }
 
-/// The Newmark constants and factorisation for one step size.
+/// The Newmark constants and the step's solution operators for one step size.
+///
+/// With S = K + a₀M + a₁C′ the Newmark step solves S X₁ = b + E f with
+/// b = F + M w_M + C′ w_C (w_M = a₀X + (4/dt)V + A, w_C = a₁X + V), so
+/// S⁻¹b = S⁻¹F + (S⁻¹M) w_M + (S⁻¹C′) w_C: the three are formed once here, and the
+/// prediction of a step is two m × m products and no triangular solve.
 struct Stepper {
     dt: f64,
     a0: f64,
     a1: f64,
-    lu: nalgebra::LU<f64, nalgebra::Dyn, nalgebra::Dyn>,
+    /// S⁻¹M (m × m, s²).
+    s_mass: DMatrix<f64>,
+    /// S⁻¹C′ (m × m, s).
+    s_damping: DMatrix<f64>,
+    /// S⁻¹F (m, reduced coordinates).
+    s_forces: DVector<f64>,
     phi: DMatrix<f64>,
     g: M20,
 }
@@ -83,8 +93,20 @@ impl Stepper {
             e[(j, j)] = 1.0;
         }
         let phi = lu.solve(&e).ok_or(DynamicsError::Singular)?;
+        let s_mass = lu.solve(&sys.mass).ok_or(DynamicsError::Singular)?;
+        let s_damping = lu.solve(&sys.damping).ok_or(DynamicsError::Singular)?;
+        let s_forces = lu.solve(&sys.forces).ok_or(DynamicsError::Singular)?;
         let g = M20::from_fn(|i, j| phi[(i, j)]);
-        Ok(Stepper { dt, a0, a1, lu, phi, g })
+        Ok(Stepper {
+            dt,
+            a0,
+            a1,
+            s_mass,
+            s_damping,
+            s_forces,
+            phi,
+            g,
+        })
     }
 }
 
@@ -168,6 +190,30 @@ fn gemv_acc(y: &mut [f64], a: &DMatrix<f64>, x: &[f64]) {
             *yi += xj * aij;
         }
     }
+}
+
+/// The Newton matrix J = I − G ∂f/∂y for ∂f/∂y block-diagonal over the nonlinear
+/// DOFs (the 12 × 12 mesh block, then one 2 × 2 block per bearing): each column of
+/// G ∂f/∂y sums only its block's rows, k ascending — the nonzero terms of the dense
+/// product in the same order, ≈ 3 k instead of 8 k multiply-adds.
+fn newton_matrix(g: &M20, jf: &M20) -> M20 {
+    const N: usize = NONLINEAR_DOFS;
+    let mut j = M20::identity();
+    let (gs, js) = (g.as_slice(), j.as_mut_slice());
+    for c in 0..N {
+        let rows = if c < 12 { 0..12 } else { (c & !1)..(c & !1) + 2 };
+        let mut col = [0.0; N];
+        for k in rows {
+            let w = jf[(k, c)];
+            for (p, gr) in col.iter_mut().zip(&gs[k * N..(k + 1) * N]) {
+                *p += gr * w;
+            }
+        }
+        for (jr, p) in js[c * N..(c + 1) * N].iter_mut().zip(&col) {
+            *jr -= p;
+        }
+    }
+    j
 }
 
 fn scale_of(i: usize) -> f64 {
@@ -307,17 +353,18 @@ impl CaseRun {
         };
         let (dt, a0, a1) = (st.dt, st.a0, st.a1);
         let t1 = self.time + dt;
-        // b = F − K_C X_R + M(a0 X + (4/dt) V + A) + C'(a1 X + V)
-        self.rhs.copy_from(&self.sys.forces);
+        // S⁻¹b = S⁻¹F + S⁻¹M (a0 X + (4/dt) V + A) + S⁻¹C′ (a1 X + V), with
+        // F = F_ext − K_C X_R (rhs holds S⁻¹b from here to `finish`).
+        self.rhs.copy_from(&st.s_forces);
         self.scratch.copy_from(&self.a);
         self.scratch.axpy(a0, &self.x, 1.0);
         self.scratch.axpy(4.0 / dt, &self.v, 1.0);
-        gemv_acc(self.rhs.as_mut_slice(), &self.sys.mass, self.scratch.as_slice());
+        gemv_acc(self.rhs.as_mut_slice(), &st.s_mass, self.scratch.as_slice());
         self.scratch.copy_from(&self.v);
         self.scratch.axpy(a1, &self.x, 1.0);
-        gemv_acc(self.rhs.as_mut_slice(), &self.sys.damping, self.scratch.as_slice());
-        // Mass unbalance: m e Ω² rotating with each gear body (mesh DOFs 0, 1 and 6, 7 are
-        // the first reduced coordinates).
+        gemv_acc(self.rhs.as_mut_slice(), &st.s_damping, self.scratch.as_slice());
+        // Mass unbalance: m e Ω² rotating with each gear body on mesh DOFs 0, 1 and
+        // 6, 7 (the first reduced coordinates), so S⁻¹ of it is Φ's columns 0, 1, 6, 7.
         let op = &self.model.config.operating;
         for (off, me, w) in [
             (0usize, op.pinion_unbalance_kg_m, self.model.bearing_speeds[0]),
@@ -325,11 +372,10 @@ impl CaseRun {
         ] {
             if me > 0.0 {
                 let (sn, cs) = (w * t1).sin_cos();
-                self.rhs[off] += me * w * w * cs;
-                self.rhs[off + 1] += me * w * w * sn;
+                self.rhs.axpy(me * w * w * cs, &st.phi.column(off), 1.0);
+                self.rhs.axpy(me * w * w * sn, &st.phi.column(off + 1), 1.0);
             }
         }
-        st.lu.solve_mut(&mut self.rhs);
         self.y_lin = V20::from_fn(|i, _| self.rhs[i]);
         self.y_prev = V20::from_fn(|i, _| self.x[i]);
         // Predictor: constant-velocity extrapolation of the nonlinear DOFs.
@@ -435,7 +481,7 @@ impl CaseRun {
         // refreshed: the usual second iteration), so the step is exactly the same.
         let reuse = self.iterations > 0 && self.jac_level == level && self.jf == jf;
         if !reuse {
-            self.jac_lu = (M20::identity() - st.g * jf).lu();
+            self.jac_lu = newton_matrix(&st.g, &jf).lu();
             self.jac_level = level;
         }
         let dy = match self.jac_lu.solve(&(-r)) {

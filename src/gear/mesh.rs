@@ -358,29 +358,41 @@ impl MeshModel {
         // of 3 × 144 flops per slice, no 12 × 12 temporaries).
         let mut k = Mat12::zeros();
         let mut f = Vec12::zeros();
+        let n = add_slices(slices, x, &mut k, &mut f);
+        mirror_upper(&mut k);
+        (k, f, n)
+    }
+
+    /// K_M, F_M and the number of compressed slices as [`MeshModel::contact_matrices`],
+    /// summed by contact line (the CPU backend's per-iteration mesh evaluation).
+    ///
+    /// The slices of one tooth pair lie on one contact line, and their structure vector
+    /// is affine in the axial position: V(z) = A + ζ B with ζ = z − z₀ (z₀ the line's
+    /// first slice; A = V(z₀), B from the line's last slice). So δ = A·X + ζ B·X − g,
+    /// and over the compressed slices Σ k V Vᵀ = S₀ AAᵀ + S₁ (ABᵀ + BAᵀ) + S₂ BBᵀ and
+    /// Σ k g V = T₀ A + T₁ B with S_p = Σ k ζᵖ, T_p = Σ k g ζᵖ: ≈ 9 flops per slice
+    /// and a few symmetric 12 × 12 products per line, instead of 78 + 24 per compressed
+    /// slice. Equal to [`MeshModel::contact_matrices`] up to rounding (summation order).
+    ///
+    /// Slices of one pair must be consecutive (as [`MeshModel::slices_at`] makes them);
+    /// a line whose slices all sit at one z, or whose middle slice is not on the
+    /// affine V(z) of its ends (within 1e-9 of max |V|, e.g. arbitrary test slices), is
+    /// summed slice by slice as in [`MeshModel::contact_matrices`].
+    pub fn contact_matrices_by_lines(slices: &[Slice], x: &Vec12) -> (Mat12, Vec12, usize) {
+        let mut k = Mat12::zeros();
+        let mut f = Vec12::zeros();
         let mut n = 0;
-        for s in slices {
-            let d = s.v.dot(x) - s.gap;
-            if d > 0.0 {
-                let v = &s.v;
-                for c in 0..12 {
-                    let vc = v[c];
-                    for r in 0..=c {
-                        k[(r, c)] += v[r] * vc * s.stiffness;
-                    }
-                }
-                let kg = s.stiffness * s.gap;
-                for r in 0..12 {
-                    f[r] += v[r] * kg;
-                }
-                n += 1;
+        let mut rest = slices;
+        while let Some(first) = rest.first() {
+            let len = rest.iter().position(|s| s.pair != first.pair).unwrap_or(rest.len());
+            let (line, tail) = rest.split_at(len);
+            rest = tail;
+            match line_basis(line) {
+                Some((a, b)) => n += add_line_moments(line, &a, &b, x, &mut k, &mut f),
+                None => n += add_slices(line, x, &mut k, &mut f),
             }
         }
-        for c in 0..12 {
-            for r in c + 1..12 {
-                k[(r, c)] = k[(c, r)];
-            }
-        }
+        mirror_upper(&mut k);
         (k, f, n)
     }
 
@@ -416,4 +428,91 @@ impl MeshModel {
 pub fn averaged_stiffness_matrix(cfg: &RigConfig, torque_n_m: f64) -> Result<Mat12, crate::Error> {
     let m = MeshModel::new(cfg, torque_n_m)?;
     Ok(m.averaged_stiffness_matrix(64)?)
+}
+
+/// Adds k V Vᵀ (upper triangle) and k g V of the slices of `slices` in compression at
+/// `x` to `k` and `f`, slice by slice; returns how many are compressed.
+fn add_slices(slices: &[Slice], x: &Vec12, k: &mut Mat12, f: &mut Vec12) -> usize {
+    let mut n = 0;
+    for s in slices {
+        let d = s.v.dot(x) - s.gap;
+        if d > 0.0 {
+            let v = &s.v;
+            for c in 0..12 {
+                let vc = v[c];
+                for r in 0..=c {
+                    k[(r, c)] += v[r] * vc * s.stiffness;
+                }
+            }
+            let kg = s.stiffness * s.gap;
+            for r in 0..12 {
+                f[r] += v[r] * kg;
+            }
+            n += 1;
+        }
+    }
+    n
+}
+
+/// Copies the upper triangle of `k` onto its lower one.
+fn mirror_upper(k: &mut Mat12) {
+    for c in 0..12 {
+        for r in c + 1..12 {
+            k[(r, c)] = k[(c, r)];
+        }
+    }
+}
+
+/// The affine structure vector V(z) = A + (z − z₀) B of one contact line (its slices,
+/// first at z₀): A = V(z₀), B = (V_last − A) / (z_last − z₀) (B in 1 / m for
+/// translations, dimensionless for rotations). `None` when the line has one z only or
+/// its middle slice is off that line by more than 1e-9 of max |V|.
+fn line_basis(line: &[Slice]) -> Option<(Vec12, Vec12)> {
+    let (first, last) = (line.first()?, line.last()?);
+    let dz = last.z - first.z;
+    if dz == 0.0 || !dz.is_finite() {
+        return None;
+    }
+    let a = first.v;
+    let b = (last.v - a) / dz;
+    let mid = &line[line.len() / 2];
+    let off = (a + b * (mid.z - first.z) - mid.v).amax();
+    (off <= 1e-9 * mid.v.amax()).then_some((a, b))
+}
+
+/// Adds the compressed slices of one contact line with V = A + ζ B (ζ = z − z₀, z₀
+/// the first slice's z) to `k` (upper triangle) and `f` through the moments
+/// S_p = Σ k ζᵖ (p = 0, 1, 2) and T_p = Σ k g ζᵖ (p = 0, 1); returns how many slices
+/// are compressed.
+fn add_line_moments(line: &[Slice], a: &Vec12, b: &Vec12, x: &Vec12, k: &mut Mat12, f: &mut Vec12) -> usize {
+    let z0 = line[0].z;
+    let (ax, bx) = (a.dot(x), b.dot(x));
+    let (mut s0, mut s1, mut s2, mut t0, mut t1) = (0.0, 0.0, 0.0, 0.0, 0.0);
+    let mut n = 0;
+    for s in line {
+        let zeta = s.z - z0;
+        if ax + zeta * bx - s.gap > 0.0 {
+            let kz = s.stiffness * zeta;
+            s0 += s.stiffness;
+            s1 += kz;
+            s2 += kz * zeta;
+            t0 += s.stiffness * s.gap;
+            t1 += kz * s.gap;
+            n += 1;
+        }
+    }
+    if n == 0 {
+        return 0;
+    }
+    for c in 0..12 {
+        let (ac, bc) = (a[c], b[c]);
+        let (u, w) = (s0 * ac + s1 * bc, s1 * ac + s2 * bc);
+        for r in 0..=c {
+            k[(r, c)] += a[r] * u + b[r] * w;
+        }
+    }
+    for r in 0..12 {
+        f[r] += a[r] * t0 + b[r] * t1;
+    }
+    n
 }
