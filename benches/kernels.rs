@@ -40,15 +40,17 @@ fn reynolds_batch(n: usize) -> (Vec<rk::ReynoldsSlot>, Vec<ReynoldsQuery>) {
     (vec![slot; n], q)
 }
 
-fn mesh_batch(n: usize) -> (Vec<MeshCase>, Vec<MeshSlice>) {
+fn mesh_batch(n: usize) -> (Vec<MeshCase>, Vec<MeshSlice>, Vec<f32>) {
     let per = 60;
     let mut cases = Vec::with_capacity(n);
     let mut slices = Vec::with_capacity(n * per);
+    let mut gaps = Vec::with_capacity(n * per);
     for c in 0..n {
         cases.push(MeshCase {
             first: (c * per) as u32,
             count: per as u32,
-            reserved: [0; 2],
+            gap_first: (c * per) as u32,
+            flags: 0,
             x: [1.0, 2.0, 0.0, 10.0, -5.0, 30.0, -1.0, -2.0, 0.0, 3.0, 2.0, 40.0],
         });
         for j in 0..per {
@@ -56,12 +58,43 @@ fn mesh_batch(n: usize) -> (Vec<MeshCase>, Vec<MeshSlice>) {
             slices.push(MeshSlice {
                 v: [0.34, 0.94, 0.0, 0.0, 0.0, 0.04, -0.34, -0.94, 0.0, 0.0, 0.0, 0.05],
                 stiffness: 100.0 + 50.0 * t,
-                gap: 5.0 * t,
-                reserved: [0.0; 2],
             });
+            gaps.push(5.0 * t);
         }
     }
-    (cases, slices)
+    (cases, slices, gaps)
+}
+
+/// The host packing of `n` paper-rig mesh cases (80 slices each at ξ = 0.3) by the
+/// batch backend: per step the static slices, per Newton iteration the states and
+/// gaps (rayon from `mesh_pack::PARALLEL_CASES` cases on).
+fn pack_group(c: &mut Criterion, sizes: &[usize], quick: bool) {
+    use gearsweep::backend::mesh_pack as mp;
+    use gearsweep::backend::MeshQuery;
+    let mut g = c.benchmark_group("mesh_pack");
+    if quick {
+        g.warm_up_time(Duration::from_millis(100))
+            .measurement_time(Duration::from_millis(300))
+            .sample_size(10);
+    } else {
+        g.sample_size(10);
+    }
+    let cfg = gearsweep::config::builtin(gearsweep::config::BuiltinRig::PaperSpur);
+    let mesh = gearsweep::gear::MeshModel::new(&cfg, cfg.operating.torque_n_m).unwrap();
+    let slices = mesh.slices_at(0.3);
+    let x = gearsweep::gear::Vec12::from_fn(|i, _| if i == 5 { 1e-4 } else { 1e-7 * i as f64 });
+    for &n in sizes {
+        let q: Vec<MeshQuery<'_>> = (0..n).map(|_| MeshQuery { slices: &slices, x }).collect();
+        let (mut cases, mut s, mut gaps, mut refs) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        g.throughput(Throughput::Elements(n as u64));
+        g.bench_function(format!("static_slices_cases{n}"), |bb| {
+            bb.iter(|| mp::pack_slices(&q, &mut s))
+        });
+        g.bench_function(format!("states_and_gaps_cases{n}"), |bb| {
+            bb.iter(|| mp::pack_states(&q, &[], 0, &mut cases, &mut gaps, &mut refs))
+        });
+    }
+    g.finish();
 }
 
 fn run_group(c: &mut Criterion, name: &str, exec: &mut dyn KernelExecutor, sizes: &[usize], quick: bool) {
@@ -85,15 +118,21 @@ fn run_group(c: &mut Criterion, name: &str, exec: &mut dyn KernelExecutor, sizes
         g.bench_function(format!("reynolds_warm_N{DEFAULT_NODES}_batch{n}"), |bb| {
             bb.iter(|| exec.run(&mut b).unwrap())
         });
-        let (cases, slices) = mesh_batch(n);
+        let (cases, slices, gaps) = mesh_batch(n);
         let ns = slices.len() as u64;
         let mut m = KernelBatch {
             cases,
             slices,
+            gaps,
             ..Default::default()
         };
         g.throughput(Throughput::Elements(ns));
         g.bench_function(format!("mesh_contact_60slices_batch{n}"), |bb| {
+            bb.iter(|| exec.run(&mut m).unwrap())
+        });
+        // A Newton iteration after the step's first: the static slices stay on the device.
+        m.slices_resident = true;
+        g.bench_function(format!("mesh_contact_60slices_resident_batch{n}"), |bb| {
             bb.iter(|| exec.run(&mut m).unwrap())
         });
     }
@@ -105,6 +144,8 @@ fn bench(c: &mut Criterion) {
     let sizes: &[usize] = if quick { &[1, 64] } else { &[1, 64, 1024, 8192] };
     let mut twin = TwinKernels::new();
     run_group(c, "kernels_twin", &mut twin, sizes, quick);
+    let pack_sizes: &[usize] = if quick { &[64, 1024] } else { &[64, 1024, 8192, 65536] };
+    pack_group(c, pack_sizes, quick);
     match GpuContext::new(&AdapterChoice::any()).and_then(GpuKernels::new) {
         Ok(mut g) => {
             let sizes: &[usize] = if quick { &[1, 64] } else { &[1, 64, 1024, 8192, 65536] };

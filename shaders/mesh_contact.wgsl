@@ -3,17 +3,17 @@
 // compressed count; one workgroup per cs. CPU twin: src/kernels/mesh_contact.rs.
 // Units: X in um/urad, g in um, k in N/um (see the twin's module doc).
 
+// Static for a time step (uploaded once per step); the gaps are per iteration.
 struct MeshSlice {
     v: array<f32, 12>,
     stiffness: f32,
-    gap: f32,
-    reserved: array<f32, 2>,
 }
 
 struct MeshCase {
     first: u32,
     count: u32,
-    reserved: array<u32, 2>,
+    gap_first: u32,
+    flags: u32,
     x: array<f32, 12>,
 }
 
@@ -31,20 +31,23 @@ struct SliceOut {
 
 const MESH_WORKGROUP: u32 = 128u;
 const UPPER: u32 = 78u;
+// MeshCase.flags: write the per-slice outputs (tests only).
+const SLICE_OUTPUTS: u32 = 1u;
 
 @group(0) @binding(0) var<uniform> params: DispatchParams;
 @group(0) @binding(1) var<storage, read> cases: array<MeshCase>;
 @group(0) @binding(2) var<storage, read> slices: array<MeshSlice>;
 @group(0) @binding(3) var<storage, read_write> slice_out: array<SliceOut>;
 @group(0) @binding(4) var<storage, read_write> outs: array<MeshOut>;
+@group(0) @binding(5) var<storage, read> gaps: array<f32>;
 
-// delta = V.X - g (um), summed in DOF order.
-fn deflection(j: u32, x: array<f32, 12>) -> f32 {
+// delta = V.X - g (um) of slice j with gap g, summed in DOF order.
+fn deflection(j: u32, g: u32, x: array<f32, 12>) -> f32 {
     var acc = 0.0;
     for (var k = 0u; k < 12u; k = k + 1u) {
         acc += slices[j].v[k] * x[k];
     }
-    return acc - slices[j].gap;
+    return acc - gaps[g];
 }
 
 // Row and column of upper-triangle index t (row-major).
@@ -70,9 +73,14 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_index) 
     let cs = cases[c];
     let first = cs.first;
     let count = cs.count;
-    // Phase 1: threads stride over the slices.
-    for (var j = t; j < count; j = j + MESH_WORKGROUP) {
-        let d = deflection(first + j, cs.x);
+    let g0 = cs.gap_first;
+    // Phase 1 (when asked): threads stride over the slices.
+    var n1 = 0u;
+    if (cs.flags & SLICE_OUTPUTS) != 0u {
+        n1 = count;
+    }
+    for (var j = t; j < n1; j = j + MESH_WORKGROUP) {
+        let d = deflection(first + j, g0 + j, cs.x);
         var load = 0.0;
         if d > 0.0 {
             load = slices[first + j].stiffness * d;
@@ -84,7 +92,7 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_index) 
         let rc = upper_index(t);
         var acc = 0.0;
         for (var j = 0u; j < count; j = j + 1u) {
-            if deflection(first + j, cs.x) > 0.0 {
+            if deflection(first + j, g0 + j, cs.x) > 0.0 {
                 let s = slices[first + j];
                 acc += s.stiffness * s.v[rc.x] * s.v[rc.y];
             }
@@ -94,7 +102,7 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_index) 
         let r = t - UPPER;
         var acc = 0.0;
         for (var j = 0u; j < count; j = j + 1u) {
-            let d = deflection(first + j, cs.x);
+            let d = deflection(first + j, g0 + j, cs.x);
             if d > 0.0 {
                 let s = slices[first + j];
                 acc += s.stiffness * d * s.v[r];
@@ -104,7 +112,7 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_index) 
     } else if t == UPPER + 12u {
         var n = 0u;
         for (var j = 0u; j < count; j = j + 1u) {
-            if deflection(first + j, cs.x) > 0.0 {
+            if deflection(first + j, g0 + j, cs.x) > 0.0 {
                 n += 1u;
             }
         }

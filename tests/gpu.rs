@@ -543,24 +543,26 @@ fn random_mesh(rng: &mut Rng, cases: usize) -> Vec<(Vec<Slice>, Vec12)> {
 /// Packs random cases; their states are put on the kernel's grid first (as the
 /// backend evaluates a case at X̄, `mp::reference_state`), so that the f64 reference
 /// sees the same state.
-fn pack(m: &mut [(Vec<Slice>, Vec12)]) -> (Vec<MeshCase>, Vec<MeshSlice>) {
+/// (The per-slice outputs are asked for: these tests check them too.)
+fn pack(m: &mut [(Vec<Slice>, Vec12)]) -> (Vec<MeshCase>, Vec<MeshSlice>, Vec<f32>) {
     for (_, x) in m.iter_mut() {
         *x = mp::reference_state(x);
     }
     let q: Vec<MeshQuery<'_>> = m.iter().map(|(s, x)| MeshQuery { slices: s, x: *x }).collect();
-    let (mut c, mut s, mut r) = (Vec::new(), Vec::new(), Vec::new());
-    mp::pack(&q, &mut c, &mut s, &mut r);
-    (c, s)
+    let (mut c, mut s, mut g, mut r) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    mp::pack(&q, mk::SLICE_OUTPUTS, &mut c, &mut s, &mut g, &mut r);
+    (c, s, g)
 }
 
 #[test]
 fn mesh_twin_matches_f64_reference() {
     let mut rng = Rng::new("mesh_twin_matches_f64_reference");
     let mut m = random_mesh(&mut rng, 300);
-    let (cases, slices) = pack(&mut m);
+    let (cases, slices, gaps) = pack(&mut m);
     let mut b = KernelBatch {
         cases,
         slices,
+        gaps,
         ..Default::default()
     };
     let mut twin = TwinKernels::new();
@@ -649,10 +651,11 @@ fn mesh_gpu_matches_twin() {
             random_mesh(&mut rng, n)
         };
         g.set_max_workgroups_per_dispatch(split.unwrap_or(u32::MAX));
-        let (cases, slices) = pack(&mut m);
+        let (cases, slices, gaps) = pack(&mut m);
         let mut bg = KernelBatch {
             cases: cases.clone(),
             slices: slices.clone(),
+            gaps: gaps.clone(),
             ..Default::default()
         };
         let before = g.timings.dispatches;
@@ -663,9 +666,11 @@ fn mesh_gpu_matches_twin() {
             n.div_ceil(cap),
             "dispatches for {n} cases"
         );
+        assert_eq!(bg.slice_out.len(), bg.slices.len(), "slice outputs read back when asked");
         let mut bt = KernelBatch {
             cases,
             slices,
+            gaps,
             ..Default::default()
         };
         let mut twin = TwinKernels::new();
@@ -879,4 +884,112 @@ fn a_slot_queried_twice_in_one_submission_is_refused() {
     assert!(e.contains("slot 0") && e.contains("twice"), "{e}");
     tb.evaluate(&slots[2..3], &queries[2..3], &mut out[..1], &[], &mut []);
     assert!(out[0].is_ok(), "a later call queries the slot again");
+}
+
+// ---------------------------------------------------------------- mesh slices per step
+/// Runs `steps` steps of `iters` Newton iterations on `b` for random cases whose
+/// state moves by a few nm/nrad per iteration and whose slices are re-drawn per step;
+/// from the second iteration on only every other case is queried (as a lockstep batch
+/// drops converged cases). With `pin`, each step starts with `mesh_step`. Returns
+/// every answer.
+fn mesh_iterations(b: &mut dyn Backend, pin: bool, steps: usize, iters: usize) -> Vec<gearsweep::backend::MeshAnswer> {
+    let mut rng = Rng::new("mesh_iterations");
+    let mut all = Vec::new();
+    for _ in 0..steps {
+        let mut m = random_mesh(&mut rng, 40);
+        let step_q: Vec<MeshQuery<'_>> = m.iter().map(|(s, x)| MeshQuery { slices: s, x: *x }).collect();
+        if pin {
+            b.mesh_step(&step_q);
+        }
+        drop(step_q);
+        for it in 0..iters {
+            for (c, (_, x)) in m.iter_mut().enumerate() {
+                x[0] += 3e-9 * (c % 5) as f64;
+                x[5] += 2e-8 * it as f64;
+                x[11] -= 1.5e-8 * (c % 3) as f64;
+            }
+            let q: Vec<MeshQuery<'_>> = m
+                .iter()
+                .enumerate()
+                .filter(|(c, _)| it == 0 || c % 2 == 1)
+                .map(|(_, (s, x))| MeshQuery { slices: s, x: *x })
+                .collect();
+            let mut out = vec![Default::default(); q.len()];
+            b.evaluate(&[], &[], &mut [], &q, &mut out);
+            all.extend(out);
+        }
+    }
+    if pin {
+        b.mesh_step(&[]);
+    }
+    all
+}
+
+/// The step's slices uploaded once (`mesh_step`) and only states and gaps per Newton
+/// iteration give bit-identical K_M, F_M and counts to uploading everything per
+/// iteration: the kernel reads the same f32 values either way (the contract, no
+/// tolerance), on the CPU twins and on the GPU (lavapipe in CI).
+#[test]
+fn mesh_slices_uploaded_once_per_step_give_identical_answers() {
+    let mut t1 = TwinBackend::new();
+    let mut t2 = TwinBackend::new();
+    let a = mesh_iterations(&mut t1, false, 3, 3);
+    let b = mesh_iterations(&mut t2, true, 3, 3);
+    assert_eq!(a.len(), 3 * (40 + 20 + 20));
+    assert!(a.iter().any(|m| m.active > 0) && a.iter().any(|m| m.active == 0));
+    assert!(a == b, "twin: pinned slices changed an answer");
+    let Some(g) = gpu("mesh_slices_uploaded_once_per_step_give_identical_answers") else {
+        return;
+    };
+    let mut gb = GpuBackend::with_executor(g);
+    let gp = mesh_iterations(&mut gb, true, 3, 3);
+    let up_pinned = gb.executor_mut().timings.slice_upload_bytes;
+    let Some(g) = gpu("mesh_slices_uploaded_once_per_step_give_identical_answers") else {
+        return;
+    };
+    let mut gb2 = GpuBackend::with_executor(g);
+    let gu = mesh_iterations(&mut gb2, false, 3, 3);
+    let up_each = gb2.executor_mut().timings.slice_upload_bytes;
+    assert!(gp == gu, "gpu: pinned slices changed an answer");
+    // Once per step (3 uploads of 40 cases) instead of once per call (3 × (40 + 20 + 20)).
+    assert!(
+        up_pinned > 0 && 2 * up_each > 3 * up_pinned,
+        "slice bytes uploaded: {up_pinned} pinned vs {up_each} per iteration"
+    );
+    // No per-slice outputs are read back unless asked.
+    assert!(gb.batch().slice_out.is_empty());
+}
+
+/// Per-slice outputs come back only when asked (`set_slice_outputs`), and then match
+/// the twin's; the per-case answers are the same with or without them.
+#[test]
+fn slice_outputs_only_when_asked() {
+    let Some(g) = gpu("slice_outputs_only_when_asked") else {
+        return;
+    };
+    let mut gb = GpuBackend::with_executor(g);
+    let mut tb = TwinBackend::new();
+    let mut rng = Rng::new("slice_outputs_only_when_asked");
+    let m = random_mesh(&mut rng, 20);
+    let q: Vec<MeshQuery<'_>> = m.iter().map(|(s, x)| MeshQuery { slices: s, x: *x }).collect();
+    let total: usize = m.iter().map(|c| c.0.len()).sum();
+    let mut off = vec![Default::default(); q.len()];
+    let r0 = gb.executor_mut().timings.readback_bytes;
+    gb.mesh_contact(&q, &mut off);
+    let r_off = gb.executor_mut().timings.readback_bytes - r0;
+    assert!(gb.batch().slice_out.is_empty());
+    assert_eq!(r_off as usize, q.len() * std::mem::size_of::<mk::MeshOut>());
+    gb.set_slice_outputs(true);
+    tb.set_slice_outputs(true);
+    let mut on = vec![Default::default(); q.len()];
+    let mut tw = vec![Default::default(); q.len()];
+    gb.mesh_contact(&q, &mut on);
+    tb.mesh_contact(&q, &mut tw);
+    assert!(off == on, "asking for slice outputs changed a per-case answer");
+    assert_eq!(gb.batch().slice_out.len(), total);
+    let mut mm = Mismatches::new("slice outputs: gpu vs twin");
+    for (j, (a, b)) in gb.batch().slice_out.iter().zip(&tb.batch().slice_out).enumerate() {
+        mm.check(a.delta as f64, b.delta as f64, 30.0, GPU_RTOL, || format!("slice {j} delta"));
+    }
+    mm.finish();
 }

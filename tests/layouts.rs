@@ -132,13 +132,13 @@ fn mesh_contact_layouts_match() {
         "mesh_contact",
         &[
             layout!(DispatchParams, "DispatchParams", [base, count, nodes, reserved]),
-            layout!(MeshSlice, "MeshSlice", [v, stiffness, gap, reserved]),
-            layout!(MeshCase, "MeshCase", [first, count, reserved, x]),
+            layout!(MeshSlice, "MeshSlice", [v, stiffness]),
+            layout!(MeshCase, "MeshCase", [first, count, gap_first, flags, x]),
             layout!(MeshOut, "MeshOut", [k, fnet, n_active, reserved]),
             layout!(SliceOut, "SliceOut", [delta, load]),
         ],
         &mut bad,
     );
-    assert_eq!(bindings(&m).len(), 5, "mesh_contact: 5 bindings");
+    assert_eq!(bindings(&m).len(), 6, "mesh_contact: 6 bindings");
     assert!(bad.is_empty(), "{} layout mismatches:\n{}", bad.len(), bad.join("\n"));
 }

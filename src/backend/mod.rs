@@ -36,6 +36,18 @@ pub trait Backend: Send {
     fn bearings(&mut self, slots: &[usize], queries: &[BearingQuery], out: &mut [Result<BearingAnswer, BearingError>]);
     /// Evaluates every case's mesh contact.
     fn mesh_contact(&mut self, queries: &[MeshQuery<'_>], out: &mut [MeshAnswer]);
+    /// Declares the mesh slices of a time step: until the next call, every mesh query
+    /// of [`Backend::evaluate`] or [`Backend::mesh_contact`] whose `slices` is one of
+    /// these (same slice, same address and length, contents unchanged) may be
+    /// evaluated from a copy the backend made here (the GPU backend uploads the static
+    /// part of the slices once per step and, per Newton iteration, only the states and
+    /// the gaps). The x of `queries` are not used. The caller must call it again (or
+    /// with `&[]`, which forgets them) before it changes any declared slice in place.
+    /// Answers are bit-identical to those without the call. Default: nothing (every
+    /// call carries its slices).
+    fn mesh_step(&mut self, queries: &[MeshQuery<'_>]) {
+        let _ = queries;
+    }
     /// One Newton iteration of the batch: [`Backend::bearings`] then
     /// [`Backend::mesh_contact`]. A batch backend overrides it to evaluate both in
     /// one submission.
@@ -180,6 +192,37 @@ pub struct BatchBackend<E: KernelExecutor> {
     slot_call: Vec<u64>,
     /// Calls of [`Backend::evaluate`] so far.
     calls: u64,
+    /// The cases declared by [`Backend::mesh_step`]: (address, length, first slice in
+    /// `batch.slices`) of each case's slices, in declaration order.
+    pinned: Vec<(usize, usize, u32)>,
+    /// Per mesh query of a call, its first slice in `batch.slices` (pinned cases).
+    firsts: Vec<u32>,
+    /// Per bearing query of a call, its index in `batch.queries` (or `u32::MAX`).
+    kpos: Vec<u32>,
+    /// Errors of the parallel preparation of the bearing queries.
+    prep: Vec<Option<BearingError>>,
+    /// `batch.slices` are on the executor from its last run (so not uploaded again).
+    resident: bool,
+    /// Ask the kernel for the per-slice outputs (tests).
+    slice_outputs: bool,
+    /// Host time of the packing and unpacking.
+    host: HostTimings,
+}
+
+/// Host (CPU) time of a batch backend since its creation (s): the SI ⇄ f32 packing
+/// of the queries before the executor's upload and the unpacking of the answers after
+/// its read-back, i.e. the CPU share of a Newton iteration behind the device.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct HostTimings {
+    /// Packing of the bearing queries and the mesh states and gaps (per iteration).
+    pub pack_s: f64,
+    /// Packing of the static mesh slices ([`Backend::mesh_step`], or per iteration
+    /// without it).
+    pub pack_slices_s: f64,
+    /// Unpacking of the bearing and mesh answers.
+    pub unpack_s: f64,
+    /// Calls of [`Backend::mesh_step`].
+    pub mesh_steps: u64,
 }
 
 /// The GPU backend.
@@ -202,7 +245,62 @@ impl<E: KernelExecutor> BatchBackend<E> {
             refs: Vec::new(),
             slot_call: Vec::new(),
             calls: 0,
+            pinned: Vec::new(),
+            firsts: Vec::new(),
+            kpos: Vec::new(),
+            prep: Vec::new(),
+            resident: false,
+            slice_outputs: false,
+            host: HostTimings::default(),
         }
+    }
+
+    /// Asks the mesh kernel for the per-slice outputs δ and load
+    /// ([`crate::kernels::KernelBatch::slice_out`], for tests; off by default: the
+    /// dynamics needs only K_M and F_M, and their read-back is 8 bytes per slice).
+    pub fn set_slice_outputs(&mut self, on: bool) {
+        self.slice_outputs = on;
+    }
+
+    /// The kernel batch of the last call (inputs and outputs; tests).
+    pub fn batch(&self) -> &KernelBatch {
+        &self.batch
+    }
+
+    /// Host time of packing and unpacking so far.
+    pub fn host_timings(&self) -> HostTimings {
+        self.host
+    }
+
+    fn mesh_flags(&self) -> u32 {
+        if self.slice_outputs {
+            mesh_kernel::SLICE_OUTPUTS
+        } else {
+            0
+        }
+    }
+
+    /// Finds each query's case among the pinned ones (in order, as a lockstep batch
+    /// lists a subset of its cases), filling `firsts`; false when one is not pinned.
+    fn match_pinned(&mut self, queries: &[MeshQuery<'_>]) -> bool {
+        self.firsts.clear();
+        if self.pinned.is_empty() {
+            return queries.is_empty();
+        }
+        let mut k = 0;
+        for q in queries {
+            let key = (q.slices.as_ptr() as usize, q.slices.len());
+            while k < self.pinned.len() && (self.pinned[k].0, self.pinned[k].1) != key {
+                k += 1;
+            }
+            if k == self.pinned.len() {
+                self.firsts.clear();
+                return false;
+            }
+            self.firsts.push(self.pinned[k].2);
+            k += 1;
+        }
+        true
     }
 
     /// The executor's error of the last call, if it failed (then every bearing
@@ -216,6 +314,11 @@ impl<E: KernelExecutor> BatchBackend<E> {
         &mut self.exec
     }
 
+    /// The executor (timers).
+    pub fn executor(&self) -> &E {
+        &self.exec
+    }
+
     /// Runs the batch in one submission, or, when the mesh slices exceed the
     /// device's binding limit, the fields with the first group of cases and then
     /// the other groups, each group's slices within the limit.
@@ -223,10 +326,27 @@ impl<E: KernelExecutor> BatchBackend<E> {
         let limit = self.exec.max_binding_bytes();
         let slice_bytes = std::mem::size_of::<mesh_kernel::MeshSlice>() as u64;
         if (self.batch.slices.len() as u64).saturating_mul(slice_bytes) <= limit {
-            return self.exec.run(&mut self.batch);
+            self.batch.slices_resident = self.resident;
+            self.resident = false;
+            self.exec.run(&mut self.batch)?;
+            self.resident = true;
+            return Ok(());
+        }
+        if !self.firsts.is_empty() {
+            // Pinned slices and a subset of cases: split the full packing instead.
+            let queries = self.batch.cases.len();
+            debug_assert_eq!(queries, self.firsts.len());
+            return Err(crate::gpu::GpuError::BatchTooLarge {
+                what: "pinned mesh slices (call mesh_step(&[]) for batches beyond the binding limit)",
+                needed: self.batch.slices.len() as u64 * slice_bytes,
+                limit,
+            });
         }
         let cases = std::mem::take(&mut self.batch.cases);
         let slices = std::mem::take(&mut self.batch.slices);
+        let gaps = std::mem::take(&mut self.batch.gaps);
+        // The device keeps the last group's slices only.
+        self.resident = false;
         let (mut mesh_out, mut slice_out) = (Vec::with_capacity(cases.len()), Vec::with_capacity(slices.len()));
         let mut start = 0;
         let mut first_group = true;
@@ -244,16 +364,21 @@ impl<E: KernelExecutor> BatchBackend<E> {
                     limit,
                 });
             }
+            // A group: its cases' slices and gaps, renumbered from 0 (a split batch is
+            // packed in full, case i's slices and gaps at the same offset).
             let base = cases.get(start).map_or(0, |c| c.first);
             self.batch.cases = cases[start..end]
                 .iter()
                 .map(|c| mesh_kernel::MeshCase {
                     first: c.first - base,
+                    gap_first: c.gap_first - base,
                     ..*c
                 })
                 .collect();
             let (s0, s1) = (base as usize, base as usize + (bytes / slice_bytes) as usize);
             self.batch.slices = slices[s0..s1].to_vec();
+            self.batch.gaps = gaps[s0..s1].to_vec();
+            self.batch.slices_resident = false;
             if !first_group {
                 // Later groups carry no fields (the queries of the batch are solved once).
                 self.batch.queries.clear();
@@ -272,6 +397,7 @@ impl<E: KernelExecutor> BatchBackend<E> {
         self.batch.slice_out = slice_out;
         self.batch.cases = cases;
         self.batch.slices = slices;
+        self.batch.gaps = gaps;
         Ok(())
     }
 
@@ -327,7 +453,30 @@ impl<E: KernelExecutor> Backend for BatchBackend<E> {
                 message: e.to_string(),
             })?;
         self.bearings = bearings.to_vec();
+        self.pinned.clear();
+        self.resident = false;
         Ok(())
+    }
+
+    fn mesh_step(&mut self, queries: &[MeshQuery<'_>]) {
+        let t0 = std::time::Instant::now();
+        self.pinned.clear();
+        self.resident = false;
+        let limit = self.exec.max_binding_bytes();
+        let slice_bytes = std::mem::size_of::<mesh_kernel::MeshSlice>() as u64;
+        let total: usize = queries.iter().map(|q| q.slices.len()).sum();
+        if queries.is_empty() || total as u64 * slice_bytes > limit {
+            // Nothing to keep, or beyond one binding: every call packs its slices.
+            return;
+        }
+        mesh_kernel_pack::pack_slices(queries, &mut self.batch.slices);
+        let mut first = 0u32;
+        for q in queries {
+            self.pinned.push((q.slices.as_ptr() as usize, q.slices.len(), first));
+            first += q.slices.len() as u32;
+        }
+        self.host.pack_slices_s += t0.elapsed().as_secs_f64();
+        self.host.mesh_steps += 1;
     }
 
     fn bearings(&mut self, slots: &[usize], queries: &[BearingQuery], out: &mut [Result<BearingAnswer, BearingError>]) {
@@ -346,12 +495,14 @@ impl<E: KernelExecutor> Backend for BatchBackend<E> {
         mesh_queries: &[MeshQuery<'_>],
         mesh_out: &mut [MeshAnswer],
     ) {
-        self.batch.queries.clear();
-        self.rates.clear();
-        self.index.clear();
+        let t0 = std::time::Instant::now();
         self.calls += 1;
         self.slot_call.resize(self.bearings.len(), 0);
-        for (i, (s, q)) in slots.iter().zip(queries).enumerate() {
+        // Serial pass: declared and distinct slots; then the queries in parallel.
+        self.index.clear();
+        self.kpos.clear();
+        self.kpos.resize(slots.len(), u32::MAX);
+        for (i, s) in slots.iter().enumerate() {
             let Some(b) = self.bearings.get(*s) else {
                 out[i] = Err(BearingError::Backend {
                     bearing: format!("slot {s}"),
@@ -370,21 +521,81 @@ impl<E: KernelExecutor> Backend for BatchBackend<E> {
                 continue;
             }
             self.slot_call[*s] = self.calls;
-            match reynolds_kernel::prepare(b, *s as u32, q) {
-                Ok((kq, rate)) => {
-                    self.batch.queries.push(kq);
-                    self.rates.push(rate);
-                    self.index.push(i);
+            self.index.push(i);
+        }
+        let n = self.index.len();
+        self.batch.queries.clear();
+        self.batch.queries.resize(n, Default::default());
+        self.rates.clear();
+        self.rates.resize(n, 0.0);
+        self.prep.clear();
+        self.prep.resize_with(n, || None);
+        {
+            let (bearings, index) = (&self.bearings, &self.index);
+            let prep_one = |k: usize, kq: &mut crate::kernels::reynolds::ReynoldsQuery, rate: &mut f64, e: &mut Option<BearingError>| {
+                let i = index[k];
+                match reynolds_kernel::prepare(&bearings[slots[i]], slots[i] as u32, &queries[i]) {
+                    Ok((q, r)) => (*kq, *rate) = (q, r),
+                    Err(err) => *e = Some(err),
                 }
-                Err(e) => out[i] = Err(e),
+            };
+            let work = self.batch.queries.iter_mut().zip(self.rates.iter_mut()).zip(self.prep.iter_mut());
+            if n < 4 * mesh_kernel_pack::PARALLEL_CASES {
+                work.enumerate().for_each(|(k, ((q, r), e))| prep_one(k, q, r, e));
+            } else {
+                self.batch
+                    .queries
+                    .par_iter_mut()
+                    .zip(self.rates.par_iter_mut())
+                    .zip(self.prep.par_iter_mut())
+                    .enumerate()
+                    .with_min_len(mesh_kernel_pack::PARALLEL_CASES)
+                    .for_each(|(k, ((q, r), e))| prep_one(k, q, r, e));
             }
         }
-        mesh_kernel_pack::pack(
-            mesh_queries,
-            &mut self.batch.cases,
-            &mut self.batch.slices,
-            &mut self.refs,
-        );
+        // Compact the failed ones away (rare: non-finite or touching journals).
+        let mut kept = 0;
+        for k in 0..n {
+            let i = self.index[k];
+            if let Some(e) = self.prep[k].take() {
+                out[i] = Err(e);
+                continue;
+            }
+            self.batch.queries[kept] = self.batch.queries[k];
+            self.rates[kept] = self.rates[k];
+            self.index[kept] = i;
+            self.kpos[i] = kept as u32;
+            kept += 1;
+        }
+        self.batch.queries.truncate(kept);
+        self.rates.truncate(kept);
+        self.index.truncate(kept);
+        // Mesh: the states and gaps, and the static slices unless pinned by mesh_step.
+        let flags = self.mesh_flags();
+        if self.match_pinned(mesh_queries) {
+            mesh_kernel_pack::pack_states(
+                mesh_queries,
+                &self.firsts,
+                flags,
+                &mut self.batch.cases,
+                &mut self.batch.gaps,
+                &mut self.refs,
+            );
+        } else {
+            let t = std::time::Instant::now();
+            self.pinned.clear();
+            self.resident = false;
+            mesh_kernel_pack::pack(
+                mesh_queries,
+                flags,
+                &mut self.batch.cases,
+                &mut self.batch.slices,
+                &mut self.batch.gaps,
+                &mut self.refs,
+            );
+            self.host.pack_slices_s += t.elapsed().as_secs_f64();
+        }
+        self.host.pack_s += t0.elapsed().as_secs_f64();
         self.last_error = None;
         if let Err(e) = self.run_split() {
             let msg = e.to_string();
@@ -400,12 +611,27 @@ impl<E: KernelExecutor> Backend for BatchBackend<E> {
             self.last_error = Some(msg);
             return;
         }
-        for (k, &i) in self.index.iter().enumerate() {
-            let b = &self.bearings[slots[i]];
-            out[i] = reynolds_kernel::answer(b, self.nodes, &queries[i], self.rates[k], &self.batch.reynolds_out[k]);
+        let t2 = std::time::Instant::now();
+        {
+            let (bearings, kpos, rates, ro) = (&self.bearings, &self.kpos, &self.rates, &self.batch.reynolds_out);
+            let nodes = self.nodes;
+            let unpack = |i: usize, o: &mut Result<BearingAnswer, BearingError>| {
+                let k = kpos[i];
+                if k != u32::MAX {
+                    let k = k as usize;
+                    *o = reynolds_kernel::answer(&bearings[slots[i]], nodes, &queries[i], rates[k], &ro[k]);
+                }
+            };
+            if out.len() < 4 * mesh_kernel_pack::PARALLEL_CASES {
+                out.iter_mut().enumerate().for_each(|(i, o)| unpack(i, o));
+            } else {
+                out.par_iter_mut()
+                    .enumerate()
+                    .with_min_len(mesh_kernel_pack::PARALLEL_CASES)
+                    .for_each(|(i, o)| unpack(i, o));
+            }
         }
-        for ((o, m), xr) in mesh_out.iter_mut().zip(&self.batch.mesh_out).zip(&self.refs) {
-            *o = mesh_kernel_pack::answer(m, xr);
-        }
+        mesh_kernel_pack::answers(&self.batch.mesh_out, &self.refs, mesh_out);
+        self.host.unpack_s += t2.elapsed().as_secs_f64();
     }
 }

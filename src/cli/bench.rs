@@ -6,15 +6,23 @@
 //! - Reynolds fields/s: warm-started fields (no Jacobian) through `Backend::bearings`,
 //!   the journal moved by 0.1 % of the clearance between calls (a Newton iteration);
 //! - mesh slices/s: `Backend::mesh_contact` on the rig's slices at ξ = 0.3;
-//! - case-steps/s: backend-bound step rate, one step = 3 Newton iterations of
-//!   `Backend::evaluate` with 4 bearings (Jacobian) + 1 mesh case per case; the
-//!   CPU Newton update and assembly are not included;
+//! - case-steps/s: backend-bound step rate, one step = `Backend::mesh_step` (the
+//!   step's slices, uploaded once) + 3 Newton iterations of `Backend::evaluate` with 4
+//!   bearings (Jacobian) + 1 mesh case per case; the CPU Newton update and assembly
+//!   are not included;
+//! - gpu rows only: per-submission stage times (upload, encode + submit + wait,
+//!   read-back, host packing/unpacking = CPU share) and, over the case-step
+//!   measurement, bytes uploaded and read back per case-step and each stage's time per
+//!   case-step;
 //! - sweep cases/s and case-steps/s: a whole design-map sweep (spacing × tip relief,
 //!   `--sweep-cases`, shortened runs) through the lockstep integrator on the backend,
 //!   measured once per backend and repeated on its rows.
 
 use anyhow::{bail, Result};
-use gearsweep::backend::{Backend, BearingAnswer, BearingQuery, CpuBackend, GpuBackend, MeshAnswer, MeshQuery};
+use gearsweep::backend::{
+    Backend, BearingAnswer, BearingQuery, CpuBackend, GpuBackend, HostTimings, MeshAnswer, MeshQuery,
+};
+use gearsweep::gpu::StageTimings;
 use gearsweep::bearing::{Bearing, BearingError};
 use gearsweep::gear::{MeshModel, Vec12};
 use gearsweep::gpu::AdapterChoice;
@@ -46,6 +54,10 @@ pub struct Args {
     /// Print JSON rows.
     #[arg(long)]
     json: bool,
+    /// Measure case-steps without `mesh_step`: every Newton iteration uploads all
+    /// mesh slices again (the path before the slices were kept per step; comparison).
+    #[arg(long)]
+    upload_slices_per_iteration: bool,
     /// Instead: the figures of one paper spur case at this pinion speed (rad/s): set-up
     /// cold and warm, stepping per case-step, the integrator's CPU share per case-step
     /// with an instantly answering backend (run under `taskset -c 1` for one core).
@@ -88,6 +100,27 @@ pub struct Row {
     upload_ms: f64,
     dispatch_wait_ms: f64,
     readback_ms: f64,
+    /// GPU only, per submission (ms): the host's packing of the queries and
+    /// unpacking of the answers (the CPU share behind the device).
+    cpu_share_ms: f64,
+    /// GPU only, over the case-step measurement: bytes written to the device per
+    /// case-step (all inputs), of which static mesh slices, and bytes read back.
+    upload_bytes_per_case_step: f64,
+    slice_upload_bytes_per_case_step: f64,
+    readback_bytes_per_case_step: f64,
+    /// GPU only, over the case-step measurement, per case-step (µs): upload, encode +
+    /// submit + wait, read-back, host packing + unpacking.
+    case_step_upload_us: f64,
+    case_step_dispatch_wait_us: f64,
+    case_step_readback_us: f64,
+    case_step_cpu_share_us: f64,
+}
+
+/// The GPU backend's counters (executor stages, host packing).
+type Counters = (StageTimings, HostTimings);
+
+fn cpu_share(h: &HostTimings) -> f64 {
+    h.pack_s + h.pack_slices_s + h.unpack_s
 }
 
 /// Runs a small design-map sweep (bearing spacing × pinion tip relief, 550 rad/s) of
@@ -117,8 +150,8 @@ fn bench_sweep(b: &mut dyn Backend, cases: usize, periods: usize) -> Result<(f64
     Ok((cases as f64 / wall, steps as f64 / wall))
 }
 
-/// Newton iterations per step assumed by `case_steps_per_s`.
-const NEWTON_PER_STEP: f64 = 3.0;
+/// Newton iterations per step of `case_steps_per_s`.
+const NEWTON_PER_STEP: usize = 3;
 
 fn timed(min_time: f64, mut f: impl FnMut(usize)) -> f64 {
     f(0); // cold call: buffers, warm fields
@@ -131,7 +164,15 @@ fn timed(min_time: f64, mut f: impl FnMut(usize)) -> f64 {
     t0.elapsed().as_secs_f64() / reps as f64
 }
 
-fn bench_one(b: &mut dyn Backend, adapter: &str, kind: &str, n: usize, min_time: f64) -> Result<Row> {
+fn bench_one<B: Backend + ?Sized>(
+    b: &mut B,
+    counters: impl Fn(&B) -> Option<Counters>,
+    adapter: &str,
+    kind: &str,
+    n: usize,
+    min_time: f64,
+    per_iteration: bool,
+) -> Result<Row> {
     let failed = |what: &str, e: &dyn std::fmt::Display| {
         eprintln!("{kind} batch {n}: {what} not measured: {e}");
         f64::NAN
@@ -186,13 +227,26 @@ fn bench_one(b: &mut dyn Backend, adapter: &str, kind: &str, n: usize, min_time:
     // Case iterations: 4 bearings with Jacobian + 1 mesh case per case.
     let slots4: Vec<usize> = (0..4 * n).collect();
     let mut out4: Vec<Result<BearingAnswer, BearingError>> = (0..4 * n).map(|_| Ok(BearingAnswer::default())).collect();
+    let c0 = counters(b);
+    let mut steps = 0usize;
     let t_c = timed(min_time, |rep| {
-        let q: Vec<BearingQuery> = (0..4 * n).map(|i| query(i, rep, true)).collect();
-        b.evaluate(&slots4, &q, &mut out4, &mq, &mut mo);
+        if !per_iteration {
+            b.mesh_step(&mq);
+        }
+        for it in 0..NEWTON_PER_STEP {
+            let q: Vec<BearingQuery> = (0..4 * n).map(|i| query(i, rep + it, true)).collect();
+            b.evaluate(&slots4, &q, &mut out4, &mq, &mut mo);
+        }
+        steps += 1;
     });
+    let c1 = counters(b);
     let case_steps_per_s = match out4.iter().find_map(|o| o.as_ref().err()) {
         Some(e) => failed("case steps", e),
-        None => n as f64 / (t_c * NEWTON_PER_STEP),
+        None => n as f64 / t_c,
+    };
+    let per_step = |f: &dyn Fn(&Counters) -> f64| match (&c0, &c1) {
+        (Some(a), Some(b)) => (f(b) - f(a)) / (steps * n) as f64,
+        _ => f64::NAN,
     };
     Ok(Row {
         backend: kind.to_string(),
@@ -206,6 +260,14 @@ fn bench_one(b: &mut dyn Backend, adapter: &str, kind: &str, n: usize, min_time:
         upload_ms: f64::NAN,
         dispatch_wait_ms: f64::NAN,
         readback_ms: f64::NAN,
+        cpu_share_ms: f64::NAN,
+        upload_bytes_per_case_step: per_step(&|c| c.0.upload_bytes as f64),
+        slice_upload_bytes_per_case_step: per_step(&|c| c.0.slice_upload_bytes as f64),
+        readback_bytes_per_case_step: per_step(&|c| c.0.readback_bytes as f64),
+        case_step_upload_us: 1e6 * per_step(&|c| c.0.upload_s),
+        case_step_dispatch_wait_us: 1e6 * per_step(&|c| c.0.dispatch_s),
+        case_step_readback_us: 1e6 * per_step(&|c| c.0.readback_s),
+        case_step_cpu_share_us: 1e6 * per_step(&|c| cpu_share(&c.1)),
     })
 }
 
@@ -267,28 +329,38 @@ pub fn run(a: Args) -> Result<ExitCode> {
             );
         }
         for &n in &a.sizes {
-            let before = gpu.as_mut().map(|g| g.executor_mut().timings);
-            let b: &mut dyn Backend = match gpu.as_mut() {
-                Some(g) => g,
-                None => &mut cpu,
+            let before = gpu.as_ref().map(|g| (g.executor().timings, g.host_timings()));
+            let mut row = match gpu.as_mut() {
+                Some(g) => {
+                    let adapter = g.name();
+                    let counters = |g: &GpuBackend| Some((g.executor().timings, g.host_timings()));
+                    bench_one(g, counters, &adapter, kind, n, a.min_time_s, a.upload_slices_per_iteration)?
+                }
+                None => {
+                    let adapter = cpu.name();
+                    bench_one(&mut cpu, |_| None, &adapter, kind, n, a.min_time_s, false)?
+                }
             };
-            let adapter = b.name();
-            let mut row = bench_one(b, &adapter, kind, n, a.min_time_s)?;
             row.sweep_cases_per_s = sweep_rate.0;
             row.sweep_case_steps_per_s = sweep_rate.1;
-            if let (Some(g), Some(t0)) = (gpu.as_mut(), before) {
-                let t = g.executor_mut().timings;
+            if let (Some(g), Some((t0, h0))) = (gpu.as_ref(), before) {
+                let (t, h) = (g.executor().timings, g.host_timings());
                 let k = (t.submissions - t0.submissions).max(1) as f64;
                 row.upload_ms = 1e3 * (t.upload_s - t0.upload_s) / k;
                 row.dispatch_wait_ms = 1e3 * (t.dispatch_s - t0.dispatch_s) / k;
                 row.readback_ms = 1e3 * (t.readback_s - t0.readback_s) / k;
+                row.cpu_share_ms = 1e3 * (cpu_share(&h) - cpu_share(&h0)) / k;
                 eprintln!(
-                    "gpu batch {n}: per submission upload {:.3} ms, encode+submit+wait {:.3} ms, read-back {:.3} ms ({} submissions, {} dispatches)",
-                    1e3 * (t.upload_s - t0.upload_s) / k,
-                    1e3 * (t.dispatch_s - t0.dispatch_s) / k,
-                    1e3 * (t.readback_s - t0.readback_s) / k,
+                    "gpu batch {n}: per submission upload {:.3} ms, encode+submit+wait {:.3} ms, read-back {:.3} ms, host pack+unpack {:.3} ms ({} submissions, {} dispatches); per case-step {:.0} B up ({:.0} B of slices), {:.0} B back",
+                    row.upload_ms,
+                    row.dispatch_wait_ms,
+                    row.readback_ms,
+                    row.cpu_share_ms,
                     t.submissions - t0.submissions,
-                    t.dispatches - t0.dispatches
+                    t.dispatches - t0.dispatches,
+                    row.upload_bytes_per_case_step,
+                    row.slice_upload_bytes_per_case_step,
+                    row.readback_bytes_per_case_step,
                 );
             }
             if !a.json {

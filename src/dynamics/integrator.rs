@@ -859,6 +859,20 @@ pub fn run_batch(
             .flatten()
             .filter(|c| c.running())
             .for_each(|c| c.prepare(0));
+        // gpuhost: the step's mesh slices, declared once (a batch backend uploads
+        // them once per step; the Newton iterations below send states and gaps).
+        {
+            let step_q: Vec<MeshQuery<'_>> = runs
+                .iter()
+                .flatten()
+                .filter(|c| c.running())
+                .map(|c| MeshQuery {
+                    slices: &c.slices,
+                    x: c.mesh_x(),
+                })
+                .collect();
+            backend.mesh_step(&step_q);
+        }
         for _ in 0..max_newton {
             idx.clear();
             idx.extend((0..runs.len()).filter(|&i| {
@@ -922,6 +936,8 @@ pub fn run_batch(
                     c.note_pressures(ans);
                 });
         }
+        // gpuhost: the recovery below re-slices cases in place: forget the step's slices.
+        backend.mesh_step(&[]);
         // Close the converged steps first, then retry the others alone with halved
         // steps (a recovered step is closed by `recover`, never by `finish(0, …)`: the
         // full-step Φ does not apply to the last half step's S⁻¹b).

@@ -10,7 +10,8 @@ use std::time::Instant;
 /// Accumulated wall time per stage (s) and counts, for the bench breakdown.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct StageTimings {
-    /// Packing and `write_buffer` of the inputs.
+    /// `write_buffer` of the inputs (the packing is host time of the backend,
+    /// [`crate::backend::HostTimings`]).
     pub upload_s: f64,
     /// Encoding, submission and waiting for the GPU (both kernels).
     pub dispatch_s: f64,
@@ -20,6 +21,13 @@ pub struct StageTimings {
     pub submissions: u64,
     /// Compute dispatches (several per kernel when a batch is split).
     pub dispatches: u64,
+    /// Bytes written to the device (`write_buffer` of the dispatch records, queries,
+    /// mesh cases, gaps and, when not resident, the static mesh slices).
+    pub upload_bytes: u64,
+    /// Of which the static mesh slices ([`crate::kernels::KernelBatch::slices`]).
+    pub slice_upload_bytes: u64,
+    /// Bytes mapped and copied back (Reynolds, mesh and, when asked, slice outputs).
+    pub readback_bytes: u64,
 }
 
 /// A storage buffer that grows (×2) and is reused.
@@ -72,7 +80,7 @@ impl Grow {
     }
 }
 
-/// One kernel: pipeline and bind-group layout (uniform + 4 storage buffers).
+/// One kernel: pipeline and bind-group layout (uniform + storage buffers).
 #[derive(Debug)]
 struct Kernel {
     name: &'static str,
@@ -80,7 +88,7 @@ struct Kernel {
     layout: wgpu::BindGroupLayout,
 }
 
-fn kernel(ctx: &GpuContext, name: &'static str, source: &str, read_only: [bool; 4]) -> Result<Kernel, GpuError> {
+fn kernel(ctx: &GpuContext, name: &'static str, source: &str, read_only: &[bool]) -> Result<Kernel, GpuError> {
     let device = &ctx.device;
     let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
     let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
@@ -155,6 +163,7 @@ pub struct GpuKernels {
     r_stage: Grow,
     cases: Grow,
     slices: Grow,
+    gaps: Grow,
     s_out: Grow,
     s_stage: Grow,
     m_out: Grow,
@@ -166,6 +175,9 @@ pub struct GpuKernels {
     r_bg: Option<wgpu::BindGroup>,
     m_bg: Option<wgpu::BindGroup>,
     binding_cap: Option<u64>,
+    /// Number of static mesh slices the slice buffer holds from the last upload
+    /// (`None` after the buffer was replaced).
+    slices_on_device: Option<usize>,
     /// Stage timers since creation.
     pub timings: StageTimings,
 }
@@ -177,13 +189,14 @@ impl GpuKernels {
             &ctx,
             "reynolds",
             crate::kernels::REYNOLDS_WGSL,
-            [true, true, false, false],
+            &[true, true, false, false],
         )?;
+        // cases, slices, slice outputs, mesh outputs, gaps.
         let mesh = kernel(
             &ctx,
             "mesh_contact",
             crate::kernels::MESH_CONTACT_WGSL,
-            [true, true, false, false],
+            &[true, true, false, false, true],
         )?;
         let d = &ctx.device;
         let max_groups = ctx.limits.max_compute_workgroups_per_dimension;
@@ -200,6 +213,7 @@ impl GpuKernels {
             r_stage: Grow::new(d, "reynolds staging", STAGING),
             cases: Grow::new(d, "mesh cases", STORAGE),
             slices: Grow::new(d, "mesh slices", STORAGE),
+            gaps: Grow::new(d, "mesh gaps", STORAGE),
             s_out: Grow::new(d, "slice outputs", OUTPUT),
             s_stage: Grow::new(d, "slice staging", STAGING),
             m_out: Grow::new(d, "mesh outputs", OUTPUT),
@@ -214,6 +228,7 @@ impl GpuKernels {
             r_bg: None,
             m_bg: None,
             binding_cap: None,
+            slices_on_device: None,
             timings: StageTimings::default(),
         })
     }
@@ -249,7 +264,7 @@ impl GpuKernels {
         self.binding_cap.map_or(device, |c| c.min(device))
     }
 
-    fn bind(&self, k: &Kernel, bufs: [&wgpu::Buffer; 4]) -> wgpu::BindGroup {
+    fn bind(&self, k: &Kernel, bufs: &[&wgpu::Buffer]) -> wgpu::BindGroup {
         let mut entries = vec![wgpu::BindGroupEntry {
             binding: 0,
             resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
@@ -372,11 +387,18 @@ impl KernelExecutor for GpuKernels {
         let nq = b.queries.len();
         let nc = b.cases.len();
         let ns = b.slices.len();
+        let want_slices_out = b.wants_slice_outputs();
         let rq_bytes = std::mem::size_of_val(b.queries.as_slice()) as u64;
         let ro_bytes = (nq * std::mem::size_of::<ReynoldsOut>()) as u64;
         let mc_bytes = std::mem::size_of_val(b.cases.as_slice()) as u64;
         let ms_bytes = std::mem::size_of_val(b.slices.as_slice()) as u64;
-        let so_bytes = (ns * std::mem::size_of::<SliceOut>()) as u64;
+        let mg_bytes = std::mem::size_of_val(b.gaps.as_slice()) as u64;
+        // Per-slice outputs: device buffer and read-back only when a case asks.
+        let so_bytes = if want_slices_out {
+            (ns * std::mem::size_of::<SliceOut>()) as u64
+        } else {
+            0
+        };
         let mo_bytes = (nc * std::mem::size_of::<MeshOut>()) as u64;
         let mut changed = false;
         changed |= self.queries.reserve(&d, rq_bytes, limit)?;
@@ -387,7 +409,11 @@ impl KernelExecutor for GpuKernels {
             u64::MAX,
         )?;
         changed |= self.cases.reserve(&d, mc_bytes, limit)?;
-        changed |= self.slices.reserve(&d, ms_bytes, limit)?;
+        if self.slices.reserve(&d, ms_bytes, limit)? {
+            changed = true;
+            self.slices_on_device = None;
+        }
+        changed |= self.gaps.reserve(&d, mg_bytes, limit)?;
         changed |= self.s_out.reserve(&d, so_bytes, limit)?;
         changed |= self.m_out.reserve(&d, mo_bytes, limit)?;
         self.s_stage.reserve(&d, so_bytes, u64::MAX)?;
@@ -423,17 +449,30 @@ impl KernelExecutor for GpuKernels {
             rec[at..at + 16].copy_from_slice(bytemuck::bytes_of(&p));
         }
         let q = self.ctx.queue.clone();
+        let mut up = 0u64;
         if !rec.is_empty() {
             q.write_buffer(&self.params.buf, 0, &rec);
+            up += rec.len() as u64;
         }
         if nq > 0 {
             q.write_buffer(&self.queries.buf, 0, bytemuck::cast_slice(&b.queries));
+            up += rq_bytes;
             self.poison_buffer(&self.r_out, ro_bytes);
         }
         if nc > 0 {
             q.write_buffer(&self.cases.buf, 0, bytemuck::cast_slice(&b.cases));
-            if ns > 0 {
+            up += mc_bytes;
+            // The static slices only when they changed (once per step).
+            let resident = b.slices_resident && self.slices_on_device == Some(ns);
+            if ns > 0 && !resident {
                 q.write_buffer(&self.slices.buf, 0, bytemuck::cast_slice(&b.slices));
+                up += ms_bytes;
+                self.timings.slice_upload_bytes += ms_bytes;
+            }
+            self.slices_on_device = Some(ns);
+            if mg_bytes > 0 {
+                q.write_buffer(&self.gaps.buf, 0, bytemuck::cast_slice(&b.gaps));
+                up += mg_bytes;
             }
             self.poison_buffer(&self.s_out, so_bytes);
             self.poison_buffer(&self.m_out, mo_bytes);
@@ -443,13 +482,19 @@ impl KernelExecutor for GpuKernels {
         if self.r_bg.is_none() {
             self.r_bg = Some(self.bind(
                 &self.reynolds,
-                [&self.slots.buf, &self.queries.buf, &self.fields.buf, &self.r_out.buf],
+                &[&self.slots.buf, &self.queries.buf, &self.fields.buf, &self.r_out.buf],
             ));
         }
         if self.m_bg.is_none() {
             self.m_bg = Some(self.bind(
                 &self.mesh,
-                [&self.cases.buf, &self.slices.buf, &self.s_out.buf, &self.m_out.buf],
+                &[
+                    &self.cases.buf,
+                    &self.slices.buf,
+                    &self.s_out.buf,
+                    &self.m_out.buf,
+                    &self.gaps.buf,
+                ],
             ));
         }
         let (r_bg, m_bg) = (self.r_bg.as_ref().expect("bound"), self.m_bg.as_ref().expect("bound"));
@@ -491,13 +536,16 @@ impl KernelExecutor for GpuKernels {
         let t2 = Instant::now();
         self.read(&self.r_stage, nq, "reynolds outputs", &mut b.reynolds_out)?;
         self.read(&self.m_stage, nc, "mesh outputs", &mut b.mesh_out)?;
-        self.read(&self.s_stage, ns, "slice outputs", &mut b.slice_out)?;
+        let n_so = if want_slices_out { ns } else { 0 };
+        self.read(&self.s_stage, n_so, "slice outputs", &mut b.slice_out)?;
         let t3 = Instant::now();
         self.timings.upload_s += (t1 - t0).as_secs_f64();
         self.timings.dispatch_s += (t2 - t1).as_secs_f64();
         self.timings.readback_s += (t3 - t2).as_secs_f64();
         self.timings.submissions += 1;
         self.timings.dispatches += dispatches as u64;
+        self.timings.upload_bytes += up;
+        self.timings.readback_bytes += ro_bytes + mo_bytes + so_bytes;
         Ok(())
     }
 }

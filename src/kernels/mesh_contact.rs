@@ -12,8 +12,9 @@
 //!
 //! # Workgroup layout (both paths)
 //!
-//! One workgroup of [`MESH_WORKGROUP`] threads per case. Phase 1: threads stride over
-//! the case's slices and write δ_j and the load. Phase 2: thread t < 78 sums the
+//! One workgroup of [`MESH_WORKGROUP`] threads per case. Phase 1 (only for a case
+//! with [`SLICE_OUTPUTS`] set, i.e. when the host asks for them: tests): threads
+//! stride over the case's slices and write δ_j and the load. Phase 2: thread t < 78 sums the
 //! K_M entry (r, c) of upper-triangle index t, t = 78 … 89 the net-force row t − 78,
 //! t = 90 the count, each in slice order, recomputing δ_j with the same function
 //! (so no workgroup memory and no barrier are needed, and the sums are
@@ -26,7 +27,10 @@ pub const MESH_WORKGROUP: usize = 128;
 /// Entries of the upper triangle of a 12×12 matrix.
 pub const UPPER: usize = 78;
 
-/// One slice (static for a mesh position).
+/// The static part of one slice (fixed for a mesh position, i.e. for a time step:
+/// uploaded once per step). Its gap is in a separate per-iteration array (the host
+/// folds the state's gear-body rotations into it, see
+/// [`crate::backend::mesh_pack::pack`]).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Default, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
 pub struct MeshSlice {
@@ -34,22 +38,25 @@ pub struct MeshSlice {
     pub v: [f32; 12],
     /// Normal stiffness (N/µm).
     pub stiffness: f32,
-    /// Initial separation along the normal (µm), ≥ 0 opens the slice.
-    pub gap: f32,
-    /// Reserved (0).
-    pub reserved: [f32; 2],
 }
 
-/// One case: its slices `first .. first + count` and its state.
+/// [`MeshCase::flags`] bit: write the per-slice outputs δ and load of this case
+/// (tests; the dynamics needs only the per-case reduction).
+pub const SLICE_OUTPUTS: u32 = 1;
+
+/// One case: its slices `first .. first + count`, their gaps `gap_first .. gap_first +
+/// count` and its state (one Newton iteration).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Default, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
 pub struct MeshCase {
-    /// First slice of the case in the slice buffer.
+    /// First slice of the case in the slice buffer (and its per-slice outputs).
     pub first: u32,
     /// Number of slices.
     pub count: u32,
-    /// Reserved (0).
-    pub reserved: [u32; 2],
+    /// First gap of the case in the gap array.
+    pub gap_first: u32,
+    /// [`SLICE_OUTPUTS`] or 0.
+    pub flags: u32,
     /// The 12 DOFs of the two gear nodes (µm, µrad).
     pub x: [f32; 12],
 }
@@ -84,7 +91,7 @@ pub struct SliceOut {
     pub load: f32,
 }
 
-const _: () = assert!(std::mem::size_of::<MeshSlice>() == 64);
+const _: () = assert!(std::mem::size_of::<MeshSlice>() == 52);
 const _: () = assert!(std::mem::size_of::<MeshCase>() == 64);
 const _: () = assert!(std::mem::size_of::<MeshOut>() == 368);
 const _: () = assert!(std::mem::size_of::<SliceOut>() == 8);
@@ -100,32 +107,39 @@ pub fn upper_index(t: usize) -> (usize, usize) {
     (r, r + (t - start))
 }
 
-/// δ = V·X − g (µm), summed in DOF order.
-pub fn deflection(s: &MeshSlice, x: &[f32; 12]) -> f32 {
+/// δ = V·X − g (µm) of slice `s` with gap `gap` (µm), summed in DOF order.
+pub fn deflection(s: &MeshSlice, gap: f32, x: &[f32; 12]) -> f32 {
     let mut acc = 0.0f32;
     for (v, x) in s.v.iter().zip(x) {
         acc += v * x;
     }
-    acc - s.gap
+    acc - gap
 }
 
-/// The CPU twin of `mesh_contact.wgsl` for cases `params.base .. params.count`.
+/// The CPU twin of `mesh_contact.wgsl` for cases `params.base .. params.count`
+/// (`slice_out` is written only for the cases with [`SLICE_OUTPUTS`]).
 pub fn mesh_contact(
     params: &DispatchParams,
     cases: &[MeshCase],
     slices: &[MeshSlice],
+    gaps: &[f32],
     slice_out: &mut [SliceOut],
     out: &mut [MeshOut],
 ) {
     for c in params.base as usize..params.count as usize {
         let case = cases[c];
         let (first, count) = (case.first as usize, case.count as usize);
+        let g0 = case.gap_first as usize;
+        let deflection = |j: usize| deflection(&slices[first + j], gaps[g0 + j], &case.x);
         // Phase 1: threads stride over the slices.
         for t in 0..MESH_WORKGROUP {
+            if case.flags & SLICE_OUTPUTS == 0 {
+                break;
+            }
             let mut j = t;
             while j < count {
                 let s = &slices[first + j];
-                let d = deflection(s, &case.x);
+                let d = deflection(j);
                 slice_out[first + j] = SliceOut {
                     delta: d,
                     load: if d > 0.0 { s.stiffness * d } else { 0.0 },
@@ -141,7 +155,7 @@ pub fn mesh_contact(
                 let mut acc = 0.0f32;
                 for j in 0..count {
                     let s = &slices[first + j];
-                    if deflection(s, &case.x) > 0.0 {
+                    if deflection(j) > 0.0 {
                         acc += s.stiffness * s.v[r] * s.v[cc];
                     }
                 }
@@ -151,7 +165,7 @@ pub fn mesh_contact(
                 let mut acc = 0.0f32;
                 for j in 0..count {
                     let s = &slices[first + j];
-                    let d = deflection(s, &case.x);
+                    let d = deflection(j);
                     if d > 0.0 {
                         acc += s.stiffness * d * s.v[r];
                     }
@@ -160,7 +174,7 @@ pub fn mesh_contact(
             } else if t == UPPER + 12 {
                 let mut n = 0u32;
                 for j in 0..count {
-                    if deflection(&slices[first + j], &case.x) > 0.0 {
+                    if deflection(j) > 0.0 {
                         n += 1;
                     }
                 }

@@ -64,16 +64,31 @@ use reynolds::{ReynoldsOut, ReynoldsQuery, ReynoldsSlot};
 pub struct KernelBatch {
     /// Fields to solve (at most one per slot).
     pub queries: Vec<ReynoldsQuery>,
-    /// Mesh cases.
+    /// Mesh cases (per iteration: state, slice and gap ranges).
     pub cases: Vec<MeshCase>,
-    /// All cases' slices, case after case.
+    /// The static part of all cases' slices, case after case (per step).
     pub slices: Vec<MeshSlice>,
+    /// The gaps of the queried cases' slices (µm, per iteration), at each case's
+    /// `gap_first`.
+    pub gaps: Vec<f32>,
+    /// `slices` are those of the executor's previous run (same contents, same
+    /// length): an executor that keeps them on a device need not upload them again.
+    /// The default (false) uploads them.
+    pub slices_resident: bool,
     /// One per query.
     pub reynolds_out: Vec<ReynoldsOut>,
     /// One per case.
     pub mesh_out: Vec<MeshOut>,
-    /// One per slice.
+    /// One per slice of the `slices` buffer, written (and read back) only for the
+    /// cases with [`mesh_contact::SLICE_OUTPUTS`]; empty when no case asks.
     pub slice_out: Vec<SliceOut>,
+}
+
+impl KernelBatch {
+    /// Whether any case asks for per-slice outputs.
+    pub fn wants_slice_outputs(&self) -> bool {
+        self.cases.iter().any(|c| c.flags & mesh_contact::SLICE_OUTPUTS != 0)
+    }
 }
 
 /// The CPU twins as an executor (serial, f32): the reference of the GPU parity tests.
@@ -126,14 +141,16 @@ impl TwinKernels {
         b.mesh_out.clear();
         b.mesh_out.resize(b.cases.len(), MeshOut::default());
         b.slice_out.clear();
-        b.slice_out.resize(b.slices.len(), SliceOut::default());
+        if b.wants_slice_outputs() {
+            b.slice_out.resize(b.slices.len(), SliceOut::default());
+        }
         let p = DispatchParams {
             base: 0,
             count: b.cases.len() as u32,
             nodes: 0,
             reserved: 0,
         };
-        mesh_contact::mesh_contact(&p, &b.cases, &b.slices, &mut b.slice_out, &mut b.mesh_out);
+        mesh_contact::mesh_contact(&p, &b.cases, &b.slices, &b.gaps, &mut b.slice_out, &mut b.mesh_out);
         Ok(())
     }
 }
