@@ -666,7 +666,11 @@ fn mesh_gpu_matches_twin() {
             n.div_ceil(cap),
             "dispatches for {n} cases"
         );
-        assert_eq!(bg.slice_out.len(), bg.slices.len(), "slice outputs read back when asked");
+        assert_eq!(
+            bg.slice_out.len(),
+            bg.slices.len(),
+            "slice outputs read back when asked"
+        );
         let mut bt = KernelBatch {
             cases,
             slices,
@@ -715,15 +719,16 @@ fn gpu_backend_matches_twin_backend() {
         return;
     };
     // Bindings capped at 200 slices: the 30 mesh cases below (0–200 slices each)
-    // run in several submissions, as a batch beyond the device's binding limit.
+    // run in several submissions, as a batch beyond the device's binding limit (32
+    // bearings: their warm fields, 32 × 72 × 4 B, fit under the cap too).
     g.set_max_binding_bytes(200 * std::mem::size_of::<MeshSlice>() as u64);
     let mut gb = GpuBackend::with_executor(g);
     let mut tb = TwinBackend::new();
     let mut rng = Rng::new("gpu_backend_matches_twin_backend");
-    let bearings: Vec<Bearing> = (0..40).map(|i| random_bearing(&mut rng, i)).collect();
+    let bearings: Vec<Bearing> = (0..32).map(|i| random_bearing(&mut rng, i)).collect();
     gb.set_bearings(&bearings).expect("gpu slots");
     tb.set_bearings(&bearings).expect("twin slots");
-    let slots: Vec<usize> = (0..40).rev().step_by(2).collect();
+    let slots: Vec<usize> = (0..32).rev().step_by(2).collect();
     let mut queries: Vec<BearingQuery> = slots
         .iter()
         .map(|&s| random_query(&mut rng, &bearings[s], s, true))
@@ -887,16 +892,20 @@ fn a_slot_queried_twice_in_one_submission_is_refused() {
 }
 
 // ---------------------------------------------------------------- mesh slices per step
-/// Runs `steps` steps of `iters` Newton iterations on `b` for random cases whose
+/// Runs `steps` (random cases) of `iters` Newton iterations each on `b`; the cases
 /// state moves by a few nm/nrad per iteration and whose slices are re-drawn per step;
 /// from the second iteration on only every other case is queried (as a lockstep batch
 /// drops converged cases). With `pin`, each step starts with `mesh_step`. Returns
 /// every answer.
-fn mesh_iterations(b: &mut dyn Backend, pin: bool, steps: usize, iters: usize) -> Vec<gearsweep::backend::MeshAnswer> {
-    let mut rng = Rng::new("mesh_iterations");
+fn mesh_iterations(
+    b: &mut dyn Backend,
+    pin: bool,
+    steps: &[Vec<(Vec<Slice>, Vec12)>],
+    iters: usize,
+) -> Vec<gearsweep::backend::MeshAnswer> {
     let mut all = Vec::new();
-    for _ in 0..steps {
-        let mut m = random_mesh(&mut rng, 40);
+    for step in steps {
+        let mut m = step.clone();
         let step_q: Vec<MeshQuery<'_>> = m.iter().map(|(s, x)| MeshQuery { slices: s, x: *x }).collect();
         if pin {
             b.mesh_step(&step_q);
@@ -931,24 +940,34 @@ fn mesh_iterations(b: &mut dyn Backend, pin: bool, steps: usize, iters: usize) -
 /// tolerance), on the CPU twins and on the GPU (lavapipe in CI).
 #[test]
 fn mesh_slices_uploaded_once_per_step_give_identical_answers() {
+    let mut rng = Rng::new("mesh_slices_uploaded_once_per_step_give_identical_answers");
+    let steps: Vec<_> = (0..3).map(|_| random_mesh(&mut rng, 40)).collect();
     let mut t1 = TwinBackend::new();
     let mut t2 = TwinBackend::new();
-    let a = mesh_iterations(&mut t1, false, 3, 3);
-    let b = mesh_iterations(&mut t2, true, 3, 3);
+    let a = mesh_iterations(&mut t1, false, &steps, 3);
+    let b = mesh_iterations(&mut t2, true, &steps, 3);
     assert_eq!(a.len(), 3 * (40 + 20 + 20));
     assert!(a.iter().any(|m| m.active > 0) && a.iter().any(|m| m.active == 0));
-    assert!(a == b, "twin: pinned slices changed an answer");
+    if let Some(i) = (0..a.len()).find(|&i| a[i] != b[i]) {
+        panic!(
+            "twin: pinned slices changed answer {i}: active {} vs {}, force {:?} vs {:?}",
+            a[i].active,
+            b[i].active,
+            a[i].force.as_slice(),
+            b[i].force.as_slice()
+        );
+    }
     let Some(g) = gpu("mesh_slices_uploaded_once_per_step_give_identical_answers") else {
         return;
     };
     let mut gb = GpuBackend::with_executor(g);
-    let gp = mesh_iterations(&mut gb, true, 3, 3);
+    let gp = mesh_iterations(&mut gb, true, &steps, 3);
     let up_pinned = gb.executor_mut().timings.slice_upload_bytes;
     let Some(g) = gpu("mesh_slices_uploaded_once_per_step_give_identical_answers") else {
         return;
     };
     let mut gb2 = GpuBackend::with_executor(g);
-    let gu = mesh_iterations(&mut gb2, false, 3, 3);
+    let gu = mesh_iterations(&mut gb2, false, &steps, 3);
     let up_each = gb2.executor_mut().timings.slice_upload_bytes;
     assert!(gp == gu, "gpu: pinned slices changed an answer");
     // Once per step (3 uploads of 40 cases) instead of once per call (3 × (40 + 20 + 20)).
@@ -989,7 +1008,9 @@ fn slice_outputs_only_when_asked() {
     assert_eq!(gb.batch().slice_out.len(), total);
     let mut mm = Mismatches::new("slice outputs: gpu vs twin");
     for (j, (a, b)) in gb.batch().slice_out.iter().zip(&tb.batch().slice_out).enumerate() {
-        mm.check(a.delta as f64, b.delta as f64, 30.0, GPU_RTOL, || format!("slice {j} delta"));
+        mm.check(a.delta as f64, b.delta as f64, 30.0, GPU_RTOL, || {
+            format!("slice {j} delta")
+        });
     }
     mm.finish();
 }

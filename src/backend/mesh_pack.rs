@@ -90,14 +90,21 @@ pub fn pack_slices(queries: &[MeshQuery<'_>], slices: &mut Vec<MeshSlice>) {
     let total: usize = queries.iter().map(|q| q.slices.len()).sum();
     slices.clear();
     slices.resize(total, MeshSlice::default());
-    split_cases((0, 0), queries, slices, &mut [(); 0], &mut [(); 0], &|_, _, qs, s, _, _| {
-        let mut at = 0;
-        for q in qs {
-            let n = q.slices.len();
-            pack_static(q, &mut s[at..at + n]);
-            at += n;
-        }
-    });
+    split_cases(
+        (0, 0),
+        queries,
+        slices,
+        &mut [(); 0],
+        &mut [(); 0],
+        &|_, _, qs, s, _, _| {
+            let mut at = 0;
+            for q in qs {
+                let n = q.slices.len();
+                pack_static(q, &mut s[at..at + n]);
+                at += n;
+            }
+        },
+    );
 }
 
 /// Packs the per-iteration part of `queries` ([`pack_state`]) into `cases`, `refs`

@@ -532,14 +532,22 @@ impl<E: KernelExecutor> Backend for BatchBackend<E> {
         self.prep.resize_with(n, || None);
         {
             let (bearings, index) = (&self.bearings, &self.index);
-            let prep_one = |k: usize, kq: &mut crate::kernels::reynolds::ReynoldsQuery, rate: &mut f64, e: &mut Option<BearingError>| {
+            let prep_one = |k: usize,
+                            kq: &mut crate::kernels::reynolds::ReynoldsQuery,
+                            rate: &mut f64,
+                            e: &mut Option<BearingError>| {
                 let i = index[k];
                 match reynolds_kernel::prepare(&bearings[slots[i]], slots[i] as u32, &queries[i]) {
                     Ok((q, r)) => (*kq, *rate) = (q, r),
                     Err(err) => *e = Some(err),
                 }
             };
-            let work = self.batch.queries.iter_mut().zip(self.rates.iter_mut()).zip(self.prep.iter_mut());
+            let work = self
+                .batch
+                .queries
+                .iter_mut()
+                .zip(self.rates.iter_mut())
+                .zip(self.prep.iter_mut());
             if n < 4 * mesh_kernel_pack::PARALLEL_CASES {
                 work.enumerate().for_each(|(k, ((q, r), e))| prep_one(k, q, r, e));
             } else {

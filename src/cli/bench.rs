@@ -22,10 +22,10 @@ use anyhow::{bail, Result};
 use gearsweep::backend::{
     Backend, BearingAnswer, BearingQuery, CpuBackend, GpuBackend, HostTimings, MeshAnswer, MeshQuery,
 };
-use gearsweep::gpu::StageTimings;
 use gearsweep::bearing::{Bearing, BearingError};
 use gearsweep::gear::{MeshModel, Vec12};
 use gearsweep::gpu::AdapterChoice;
+use gearsweep::gpu::StageTimings;
 use std::process::ExitCode;
 use std::time::Instant;
 
@@ -334,7 +334,15 @@ pub fn run(a: Args) -> Result<ExitCode> {
                 Some(g) => {
                     let adapter = g.name();
                     let counters = |g: &GpuBackend| Some((g.executor().timings, g.host_timings()));
-                    bench_one(g, counters, &adapter, kind, n, a.min_time_s, a.upload_slices_per_iteration)?
+                    bench_one(
+                        g,
+                        counters,
+                        &adapter,
+                        kind,
+                        n,
+                        a.min_time_s,
+                        a.upload_slices_per_iteration,
+                    )?
                 }
                 None => {
                     let adapter = cpu.name();

@@ -125,6 +125,10 @@ impl GpuContext {
         limits.max_storage_buffer_binding_size = have.max_storage_buffer_binding_size;
         limits.max_buffer_size = have.max_buffer_size;
         limits.max_compute_workgroups_per_dimension = have.max_compute_workgroups_per_dimension;
+        // The mesh kernel binds 5 storage buffers (cases, slices, slice outputs, mesh
+        // outputs, gaps): one more than the downlevel default of 4. An adapter with
+        // fewer fails here with wgpu's message naming the limit.
+        limits.max_storage_buffers_per_shader_stage = limits.max_storage_buffers_per_shader_stage.max(5);
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
             label: Some("gearsweep"),
             required_limits: limits.clone(),
