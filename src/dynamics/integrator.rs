@@ -13,7 +13,8 @@
 //! ∂F/∂x + a₁ ∂F/∂v from the backend (the CPU backend: the analytic tangent of the
 //! field on its cavitated set, `ReynoldsSolver::tangent`; the kernels: their tangent
 //! solve). Per step
-//! the CPU does two matrix–vector products and one triangular solve of size n.
+//! the CPU does two matrix–vector products of the reduced size m (S⁻¹M and S⁻¹C′ are
+//! formed once per step size in `Stepper`) and no triangular solve.
 //!
 //! Lockstep: at every Newton iteration all unconverged cases' bearings go to the
 //! backend in one call and all their mesh contacts in another. A case whose Newton

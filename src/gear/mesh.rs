@@ -370,14 +370,17 @@ impl MeshModel {
     /// is affine in the axial position: V(z) = A + ζ B with ζ = z − z₀ (z₀ the line's
     /// first slice; A = V(z₀), B from the line's last slice). So δ = A·X + ζ B·X − g,
     /// and over the compressed slices Σ k V Vᵀ = S₀ AAᵀ + S₁ (ABᵀ + BAᵀ) + S₂ BBᵀ and
-    /// Σ k g V = T₀ A + T₁ B with S_p = Σ k ζᵖ, T_p = Σ k g ζᵖ: ≈ 9 flops per slice
-    /// and a few symmetric 12 × 12 products per line, instead of 78 + 24 per compressed
-    /// slice. Equal to [`MeshModel::contact_matrices`] up to rounding (summation order).
+    /// Σ k g V = T₀ A + T₁ B with S_p = Σ k ζᵖ, T_p = Σ k g ζᵖ: ≈ 13 flops per
+    /// compressed slice (4 per open one) and one symmetric 12 × 12 pass per line,
+    /// instead of 24 + 78 + 24 per compressed slice. Equal to
+    /// [`MeshModel::contact_matrices`] up to rounding (summation order).
     ///
-    /// Slices of one pair must be consecutive (as [`MeshModel::slices_at`] makes them);
-    /// a line whose slices all sit at one z, or whose middle slice is not on the
-    /// affine V(z) of its ends (within 1e-9 of max |V|, e.g. arbitrary test slices), is
-    /// summed slice by slice as in [`MeshModel::contact_matrices`].
+    /// Each run of consecutive slices of one pair is taken as one line (the slices of
+    /// [`MeshModel::slices_at`] come pair by pair). A line whose slices all sit at one
+    /// z, or whose middle slice is not on the affine V(z) of its ends (within 1e-9 of
+    /// max |V|, e.g. arbitrary test slices), is summed slice by slice as in
+    /// [`MeshModel::contact_matrices`]; only the middle slice is checked, so slices
+    /// whose V is not affine in z along a pair are for `contact_matrices` alone.
     pub fn contact_matrices_by_lines(slices: &[Slice], x: &Vec12) -> (Mat12, Vec12, usize) {
         let mut k = Mat12::zeros();
         let mut f = Vec12::zeros();
