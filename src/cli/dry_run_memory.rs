@@ -79,11 +79,15 @@ impl MemoryModel {
     }
 }
 
-/// Short copies (2 mesh periods, 1 in the window) of `cfgs`, `n` of them, cycling.
+/// `n` short copies (2 mesh periods, 1 in the window) of `cfgs` (the calibration
+/// cases, spread over the sweep's list), spread from its first to its last: a sweep's
+/// rigs (e.g. its bearing spacings) each set up their own shared set-up and caches,
+/// so a batch of the first cases alone would leave the others' memory out.
 fn short(cfgs: &[gearsweep::config::RigConfig], n: usize) -> Vec<CaseSpec> {
     (0..n)
         .map(|i| {
-            let mut c = cfgs[i % cfgs.len()].clone();
+            let j = if n > 1 { i * (cfgs.len() - 1) / (n - 1) } else { 0 };
+            let mut c = cfgs[j].clone();
             c.simulation.mesh_periods = 2;
             c.simulation.output_periods = 1;
             CaseSpec { config: c }
