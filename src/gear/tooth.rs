@@ -85,7 +85,8 @@ const PRUNE_MARGIN: f64 = 1e-9;
 /// [`PRUNE_MARGIN`], tested on x/y against tan(θ) without `atan2`) at every radius it
 /// crosses is skipped: it cannot raise the maximum. The maximum of a set does not
 /// depend on the order it is taken in, so the result is the same bit for bit as
-/// without pruning (a test pins that), at ≈ 1/3 of the `atan2` calls.
+/// without pruning (a test pins that), with ≈ 1/9 of the `atan2` work (paper rig:
+/// 217 M → 24 M instructions for both gears, the envelope 515 M → 322 M).
 fn envelope(outline: &[(f64, f64)], radii: &[f64], r: f64, mt: f64, rf: f64, ra: f64, prune: bool) -> Vec<f64> {
     let mut theta_max = vec![f64::NEG_INFINITY; radii.len()];
     // tan(θ_max − margin) of the envelope after the coarse pass: a lower bound of
