@@ -242,10 +242,9 @@ impl ToothProfile {
                 rf + (ra - rf) * t * t * (3.0 - 2.0 * t) * 0.5 + (ra - rf) * 0.5 * t
             })
             .collect();
-        let theta_max = envelope(&outline, &radii, r, mt, rf, ra, prune);
+        let mut theta_max = envelope(&outline, &radii, r, mt, rf, ra, prune);
         // The tip line generates the root circle itself: at R = r_f the space ends
         // where the fillet leaves the root circle.
-        let mut theta_max = theta_max;
         if !theta_max[0].is_finite() {
             theta_max[0] = theta_max[1];
         }
