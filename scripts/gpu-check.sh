@@ -8,7 +8,8 @@
 #   adapters.json      the adapters wgpu finds (`gearsweep bench --adapters`)
 #   bench.json         `gearsweep bench --backend all --json`: adapter, driver, fields/s,
 #                      slices/s, case-steps/s at batch 1 … 65 536, per-submission stage
-#                      timings (upload, encode+submit+wait, read-back) on the gpu rows
+#                      timings (upload, encode+submit+wait, read-back, host CPU share)
+#                      and bytes and stage times per case-step on the gpu rows
 #   paper-case.json    one paper case on this CPU: set-up, stepping, the integrator's
 #                      CPU share per case-step (the host cost behind the GPU)
 #   sweep-gpu/, sweep-cpu/  the 1 024-case design map (configs/sweeps/design-map-1024.json)
@@ -81,6 +82,15 @@ sweep() { # backend cap
 }
 gpu=$(sweep gpu 170)
 cpu=$(sweep cpu 170)
+# Per-stage timings of the gpu rows of bench.json (one object per batch size).
+stages=$(awk '
+    /^ *\{/ { row = ""; gpu = 0 }
+    /"backend": "gpu"/ { gpu = 1 }
+    /"(batch_size|upload_ms|dispatch_wait_ms|readback_ms|cpu_share_ms|upload_bytes_per_case_step|slice_upload_bytes_per_case_step|readback_bytes_per_case_step|case_step_upload_us|case_step_dispatch_wait_us|case_step_readback_us|case_step_cpu_share_us)":/ {
+        line = $0; sub(/^ */, "", line); sub(/,$/, "", line); row = row (row == "" ? "" : ", ") line
+    }
+    /^ *\}/ { if (gpu && row != "") { out = out (out == "" ? "" : ",\n    ") "{" row "}" } gpu = 0 }
+    END { print out }' "$OUT/bench.json" 2> /dev/null)
 gpu_wall=$(echo "$gpu" | sed 's/.*"wall_s": \([0-9.]*\).*/\1/')
 cpu_wall=$(echo "$cpu" | sed 's/.*"wall_s": \([0-9.]*\).*/\1/')
 {
@@ -89,6 +99,9 @@ cpu_wall=$(echo "$cpu" | sed 's/.*"wall_s": \([0-9.]*\).*/\1/')
     echo "  \"gearsweep\": \"$("$BIN" --version)\", \"adapter\": \"$GEARSWEEP_ADAPTER\", \"software_adapter_only\": $SOFTWARE_ONLY,"
     echo "  \"bench_exit_code\": $bench_rc, \"bench_wall_s\": $(elapsed "$t0" "$t1"), \"paper_case_exit_code\": $case_rc,"
     echo "  \"sweep_spec\": \"$(basename "$SPEC")\","
+    echo "  \"gpu_stage_timings\": ["
+    [ -n "$stages" ] && echo "    $stages"
+    echo "  ],"
     echo "  \"sweep_gpu\": $gpu,"
     echo "  \"sweep_cpu\": $cpu,"
     echo "  \"gpu_speedup_over_all_core_cpu\": $(awk -v g="$gpu_wall" -v c="$cpu_wall" 'BEGIN { printf "%.2f", c / g }')"
