@@ -411,3 +411,36 @@ fn cli_dry_run_plans_and_the_shipped_examples_parse() {
     assert_eq!(code, 0);
     assert!(schema.contains("static_te_peak_to_peak_um") && schema.contains("quantile"));
 }
+
+#[test]
+fn min_mesh_force_lies_below_the_static_force_and_contact_lost_reads_it() {
+    // Torque balance of the gear: the total mesh force oscillates about the static
+    // normal force F = C_r / r_b2 (spur: along the line of action), so over the output
+    // window its minimum (`min_mesh_force_n`) lies below F and its maximum
+    // (`mesh_force_factor` · F) above. At the paper's 1540 N·m and 300 rad/s the teeth
+    // stay in contact (min > 0): `contact_lost` is 0; it is 1 at 0 N and unknown (NaN)
+    // for a case without result.
+    use gearsweep::config::{builtin, BuiltinRig};
+    use gearsweep::dynamics::{run_batch, CaseSpec, RunOptions};
+    let mut c = builtin(BuiltinRig::PaperSpur);
+    c.simulation.mesh_periods = 32;
+    c.simulation.output_periods = 16;
+    let spec = CaseSpec::new(&c, 300.0, 1540.0, c.shafts.bearing_spacing_mm);
+    let r = run_batch(
+        &[spec],
+        &mut gearsweep::backend::CpuBackend::new(),
+        &RunOptions::default(),
+    )
+    .remove(0)
+    .0;
+    let rb2 = 0.5 * 590.127e-3; // gear base radius (m): `gearsweep geometry`, 590.127 mm
+    let f = 1540.0 / rb2;
+    let (min, max) = (r.min_mesh_force_n, r.mesh_force_factor * f);
+    eprintln!("F = {f:.1} N, window min {min:.1} N, max {max:.1} N");
+    assert!(0.0 < min && min < f && f < max, "min {min} N, F {f} N, max {max} N");
+    assert_eq!(gearsweep::optimize::evaluate::contact_lost(min), 0.0);
+    assert_eq!(gearsweep::optimize::evaluate::contact_lost(0.0), 1.0);
+    assert!(gearsweep::optimize::evaluate::contact_lost(f64::NAN).is_nan());
+    let json = serde_json::to_value(&r).unwrap();
+    assert_eq!(json["min_mesh_force_n"].as_f64(), Some(min));
+}

@@ -532,6 +532,7 @@ fn case_result(o: &Value) -> Option<CaseResult> {
         dte_peak_to_peak_um: f(&o["dte_peak_to_peak_um"]),
         dte_mesh_harmonics_um: [0, 1, 2].map(|i| h.get(i).copied().unwrap_or(f64::NAN)),
         mesh_force_factor: f(&o["mesh_force_factor"]),
+        min_mesh_force_n: f(&o["min_mesh_force_n"]),
         bearings,
         newton_iterations_mean: f(&o["newton_iterations_mean"]),
         newton_iterations_max: o["newton_iterations_max"].as_u64().unwrap_or(0) as usize,

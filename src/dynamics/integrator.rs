@@ -96,6 +96,8 @@ struct Accum {
     gauge_seen: Vec<bool>,
     dte: Vec<f64>,
     mesh_force_max: f64,
+    /// Smallest total mesh force of the window (N); None before the first recorded step.
+    mesh_force_min: Option<f64>,
     min_film: [f64; 4],
     orbit: [f64; 4],
     max_pressure: [f64; 4],
@@ -539,6 +541,7 @@ impl CaseRun {
             }
         }
         self.acc.mesh_force_max = self.acc.mesh_force_max.max(total);
+        self.acc.mesh_force_min = Some(self.acc.mesh_force_min.map_or(total, |m| m.min(total)));
         let mut journals = Vec::with_capacity(if self.record_history { 8 } else { 0 });
         for b in self.model.journal_slots() {
             let c = self.model.bearings[b].clearance;
@@ -732,6 +735,7 @@ impl CaseRun {
             dte_peak_to_peak_um: if d.is_empty() { 0.0 } else { hi - lo },
             dte_mesh_harmonics_um: harmonics,
             mesh_force_factor: self.acc.mesh_force_max / f_static,
+            min_mesh_force_n: self.acc.mesh_force_min.unwrap_or(f64::NAN),
             bearings,
             newton_iterations_mean: self.acc.newton_total as f64 / self.acc.steps.max(1) as f64,
             newton_iterations_max: self.acc.newton_max,
@@ -782,6 +786,7 @@ fn failed_result(spec: &CaseSpec, e: &DynamicsError, wall: f64) -> CaseResult {
         dte_peak_to_peak_um: f64::NAN,
         dte_mesh_harmonics_um: [f64::NAN; 3],
         mesh_force_factor: f64::NAN,
+        min_mesh_force_n: f64::NAN,
         bearings: Vec::new(),
         newton_iterations_mean: 0.0,
         newton_iterations_max: 0,

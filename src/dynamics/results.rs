@@ -58,6 +58,10 @@ pub struct CaseResult {
     pub dte_mesh_harmonics_um: [f64; 3],
     /// Dynamic mesh force factor: max total mesh force / static mesh force.
     pub mesh_force_factor: f64,
+    /// Smallest total mesh force over the output window (N, along the line of action:
+    /// the sum of the loaded slices' forces; 0 where every slice is open, i.e. the
+    /// teeth lost contact).
+    pub min_mesh_force_n: f64,
     /// Bearings 1–4.
     pub bearings: Vec<BearingResult>,
     /// Mean Newton iterations per time step.

@@ -128,9 +128,22 @@ fn dynamic_values(r: &CaseResult) -> Vec<f64> {
             Output::MeshForceFactor => r.mesh_force_factor,
             Output::MinFilmThicknessUm => film,
             Output::BearingTemperatureC => temp,
+            Output::ContactLost => contact_lost(r.min_mesh_force_n),
             _ => f64::NAN,
         })
         .collect()
+}
+
+/// The `contact_lost` output of a case whose smallest total mesh force over the window
+/// is `min_force_n` (N): 1 at or below 0 N, 0 above, NaN when it is not known.
+pub fn contact_lost(min_force_n: f64) -> f64 {
+    if min_force_n.is_nan() {
+        f64::NAN
+    } else if min_force_n <= 0.0 {
+        1.0
+    } else {
+        0.0
+    }
 }
 
 /// The rig evaluator: quasi-static analyses and lockstep dynamic batches.

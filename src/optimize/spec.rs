@@ -123,11 +123,16 @@ pub enum Output {
     MinFilmThicknessUm,
     /// Hottest bearing (°C); per torque and speed.
     BearingTemperatureC,
+    /// Contact loss: 1 where the total mesh force drops to 0 (every slice of the
+    /// contact open) at some step of the output window, else 0; per torque and speed
+    /// (`reduce: "max"`: whether any operating point loses contact, `"mean"`: the
+    /// share of operating points that do).
+    ContactLost,
 }
 
 impl Output {
     /// Every output, in spec-name order.
-    pub const ALL: [Output; 10] = [
+    pub const ALL: [Output; 11] = [
         Output::StaticTePeakToPeakUm,
         Output::StaticTeRmsUm,
         Output::StaticRootStressRatioMax,
@@ -138,6 +143,7 @@ impl Output {
         Output::MeshForceFactor,
         Output::MinFilmThicknessUm,
         Output::BearingTemperatureC,
+        Output::ContactLost,
     ];
     /// The spec name.
     pub fn name(self) -> &'static str {
@@ -152,6 +158,7 @@ impl Output {
             Output::MeshForceFactor => "mesh_force_factor",
             Output::MinFilmThicknessUm => "min_film_thickness_um",
             Output::BearingTemperatureC => "bearing_temperature_c",
+            Output::ContactLost => "contact_lost",
         }
     }
     /// Needs dynamic runs (per speed); else one quasi-static analysis per torque.
