@@ -226,10 +226,17 @@ fn hand_edited_results_are_refused_by_resume_and_merge_with_the_line_number() {
 fn failing_panicking_and_slow_cases_are_recorded_with_the_reason_and_the_sweep_goes_on() {
     let d = tmp("bad-cases");
     // Extreme but valid inputs: no lift at 0.01 rad/s, 3·10⁴ N·m (a nominal tooth
-    // stress F_t/(b m_n) of 597 MPa, just inside the physical range), a 4 µm clearance
+    // stress F_t/(b m_n) of 597 MPa, just inside the physical range) at 100 rad/s, where
+    // the static film of B4 (3.24 µm) is below the Λ = 3 limit of 3.36 µm (at 550 rad/s
+    // the same torque is carried at ε ≈ 0.84 with 11.8 µm of film: it ran ok once the
+    // 2026-12-21 stepping changes stopped a Newton iterate from crossing ε = 1 at 16
+    // steps per mesh period, and an ok case is not what this test needs), a 4 µm clearance
     // (c/R = 0.11 ‰, just inside the physical range of src/config/plausibility.rs:
-    // thermal runaway), 3800 rad/s (a pitch-line velocity of 198 m/s, just inside the
-    // physical range); and one case 2000× longer than the others.
+    // thermal runaway), a 5 µm clearance on the gear's bearings (thermal runaway of B3;
+    // it replaces 3800 rad/s, whose failure — a Newton iterate of the coarse 16-step
+    // mesh period crossing ε = 1 — came and went with rounding-level changes of the
+    // Newton path: ok at 16 and 64 steps, failed at 32, on the 2026-12-21 build); and
+    // one case 2000× longer than the others.
     let spec = write_spec(
         &d,
         "spec.json",
@@ -238,10 +245,10 @@ fn failing_panicking_and_slow_cases_are_recorded_with_the_reason_and_the_sweep_g
             json!({"type": "cases", "cases": [
                 {"operating.speed_rad_s": 300},
                 {"operating.speed_rad_s": 0.01},
-                {"operating.torque_n_m": 3e4},
+                {"operating.torque_n_m": 3e4, "operating.speed_rad_s": 100},
                 {"bearings.pinion.radial_clearance_um": 4},
                 {"operating.speed_rad_s": 400},
-                {"operating.speed_rad_s": 3800},
+                {"bearings.gear.radial_clearance_um": 5},
                 {"simulation.mesh_periods": 8000},
                 {"operating.speed_rad_s": 500}
             ]}),
@@ -266,7 +273,7 @@ fn failing_panicking_and_slow_cases_are_recorded_with_the_reason_and_the_sweep_g
         assert_eq!(recs[i]["status"], "ok", "{}", reason(i));
     }
     for i in [1, 2, 3, 5] {
-        assert_eq!(recs[i]["status"], "failed");
+        assert_eq!(recs[i]["status"], "failed", "case {i}: {}", recs[i]);
         assert_eq!(recs[i]["failure_kind"], "case");
         assert!(reason(i).contains("bearing `"), "{}", reason(i));
     }
