@@ -46,6 +46,20 @@ fn heap_in_use() -> Option<f64> {
     Some((m.uordblks + m.hblkhd) as f64)
 }
 
+/// Returns the allocator's free memory to the system (glibc `malloc_trim`), so that
+/// the resident memory is what is in use.
+#[cfg(all(target_os = "linux", target_env = "gnu"))]
+fn release_free_heap() {
+    // SAFETY: malloc_trim only releases free memory of the allocator's arenas.
+    unsafe {
+        libc::malloc_trim(0);
+    }
+}
+
+/// Nothing to release off glibc.
+#[cfg(not(all(target_os = "linux", target_env = "gnu")))]
+fn release_free_heap() {}
+
 /// Not available off glibc: no count.
 #[cfg(not(all(target_os = "linux", target_env = "gnu")))]
 fn heap_in_use() -> Option<f64> {
@@ -135,7 +149,10 @@ pub fn measure(
     let per_record = (heap_in_use()? - before).max(0.0) / k as f64;
     drop((results, lines));
     // The process baseline: the measured peak of one batch of k short cases from
-    // empty shared set-up caches, as a sweep starts.
+    // empty shared set-up caches, as a sweep starts. The heap the time calibration
+    // freed goes back to the system first: kept resident, it was counted as baseline
+    // (and grew with the calibration's batch: +37 % at --batch-size 64).
+    release_free_heap();
     if !reset_peak_memory() {
         return None;
     }
