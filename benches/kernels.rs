@@ -65,20 +65,28 @@ fn mesh_batch(n: usize) -> (Vec<MeshCase>, Vec<MeshSlice>, Vec<f32>) {
     (cases, slices, gaps)
 }
 
+/// A benchmark group of 10 samples (shortened warm-up and measurement when `quick`).
+fn group<'a>(
+    c: &'a mut Criterion,
+    name: &str,
+    quick: bool,
+) -> criterion::BenchmarkGroup<'a, criterion::measurement::WallTime> {
+    let mut g = c.benchmark_group(name);
+    if quick {
+        g.warm_up_time(Duration::from_millis(100))
+            .measurement_time(Duration::from_millis(300));
+    }
+    g.sample_size(10);
+    g
+}
+
 /// The host packing of `n` paper-rig mesh cases (80 slices each at ξ = 0.3) by the
 /// batch backend: per step the static slices, per Newton iteration the states and
 /// gaps (rayon from `mesh_pack::PARALLEL_CASES` cases on).
 fn pack_group(c: &mut Criterion, sizes: &[usize], quick: bool) {
     use gearsweep::backend::mesh_pack as mp;
     use gearsweep::backend::MeshQuery;
-    let mut g = c.benchmark_group("mesh_pack");
-    if quick {
-        g.warm_up_time(Duration::from_millis(100))
-            .measurement_time(Duration::from_millis(300))
-            .sample_size(10);
-    } else {
-        g.sample_size(10);
-    }
+    let mut g = group(c, "mesh_pack", quick);
     let cfg = gearsweep::config::builtin(gearsweep::config::BuiltinRig::PaperSpur);
     let mesh = gearsweep::gear::MeshModel::new(&cfg, cfg.operating.torque_n_m).unwrap();
     let slices = mesh.slices_at(0.3);
@@ -98,14 +106,7 @@ fn pack_group(c: &mut Criterion, sizes: &[usize], quick: bool) {
 }
 
 fn run_group(c: &mut Criterion, name: &str, exec: &mut dyn KernelExecutor, sizes: &[usize], quick: bool) {
-    let mut g = c.benchmark_group(name);
-    if quick {
-        g.warm_up_time(Duration::from_millis(100))
-            .measurement_time(Duration::from_millis(300))
-            .sample_size(10);
-    } else {
-        g.sample_size(10);
-    }
+    let mut g = group(c, name, quick);
     for &n in sizes {
         let (slots, queries) = reynolds_batch(n);
         exec.set_slots(DEFAULT_NODES as u32, &slots).unwrap();
