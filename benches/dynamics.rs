@@ -2,11 +2,13 @@
 //! start with the thermal loop) and the time stepping, measured as two run lengths so
 //! that the per-case-step cost is their slope; the f64 mesh contact of one case, per
 //! slice and by contact-line moments (issue 14); the per-case set-up cold and warm and
-//! one full-model eigenproblem (issue 14). `GEARSWEEP_BENCH_QUICK=1` shrinks it.
+//! one full-model eigenproblem (issue 14); the integrator's per-step matrix–vector
+//! products at the paper rig's reduced size. `GEARSWEEP_BENCH_QUICK=1` shrinks it.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use gearsweep::backend::CpuBackend;
 use gearsweep::config::{builtin, BuiltinRig};
+use gearsweep::dynamics::integrator::gemv_acc;
 use gearsweep::dynamics::reduction::Reduced;
 use gearsweep::dynamics::{run_case, shared_setup, static_start, CaseModel, CaseSpec, RunOptions};
 use gearsweep::gear::{MeshModel, Slice, Vec12};
@@ -88,6 +90,24 @@ fn bench(c: &mut Criterion) {
     g.bench_function(format!("mesh_contact_by_lines_f64_{}slices", slices.len()), |b| {
         b.iter(|| black_box(MeshModel::contact_matrices_by_lines(black_box(&slices), black_box(&x))))
     });
+    // The integrator's per-step products at the paper rig's reduced size m (550 rad/s,
+    // the run's modal cut-off max(4 f_mesh, 6 kHz)): the prediction's m × 2m product
+    // [S⁻¹M | S⁻¹C′] [w_M; w_C] and the closing's m × 20 Φ f, register-blocked.
+    {
+        let mut cm = CaseModel::new(&spec(8)).unwrap();
+        let st = static_start(&mut cm).unwrap();
+        let constant = &cm.forces - &cm.stiffness_couplings * &st.datum;
+        let f_mesh = cm.rig.teeth[0] as f64 * cm.speed / (2.0 * std::f64::consts::PI);
+        let n = Reduced::new(&cm, &constant, (4.0 * f_mesh).max(6000.0)).unwrap().size();
+        for k in [2 * n, 20] {
+            let a: Vec<f64> = (0..n * k).map(|i| ((i * 7919) % 1013) as f64 * 1e-3 - 0.5).collect();
+            let xv: Vec<f64> = (0..k).map(|i| i as f64 * 1e-2).collect();
+            let mut y = vec![0.0; n];
+            g.bench_function(format!("stepping_gemv_{n}x{k}"), |b| {
+                b.iter(|| gemv_acc(black_box(&mut y), black_box(&a), black_box(&xv)))
+            });
+        }
+    }
     g.finish();
 }
 

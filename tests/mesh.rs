@@ -486,3 +486,50 @@ fn contact_by_lines_falls_back_to_slices_off_a_line() {
     assert!((kl - k).abs().max() <= 1e-11 * k.abs().max());
     assert!((fl - f).abs().max() <= 1e-11 * f.abs().max());
 }
+
+#[test]
+fn slices_carry_their_own_stiffness_and_gap_bit_for_bit() {
+    // `slices_at` keeps the stiffness and the tip-relief separation from the previous
+    // slice while the roll distance s repeats bit for bit (along a spur contact line)
+    // and the pitch errors per pair: each slice must carry exactly (bitwise) the values
+    // of its own s, z and pair, k = k(s) Δz / cos²β_b and g = separation(m, s, z) cos β_b,
+    // on spur and helical rigs with reliefs, crowning, pitch errors and misalignment.
+    for rig in [BuiltinRig::PaperSpur, BuiltinRig::PaperHelical] {
+        let mut c = builtin(rig);
+        for (g, pp) in [(&mut c.gears.pinion, 6.0), (&mut c.gears.gear, 4.0)] {
+            g.tip_relief.amplitude_um = 20.0;
+            g.tip_relief.extent_fraction = 0.3;
+            g.lead_crowning_um = 5.0;
+            g.pitch_errors.sinusoidal_peak_to_peak_um = Some(pp);
+        }
+        c.gears.misalignment.deviation_mrad = 0.2;
+        c.gears.misalignment.inclination_mrad = -0.1;
+        let m = MeshModel::new(&c, 1540.0).unwrap();
+        let cb = m.geometry.base_helix_angle.cos();
+        let dz = m.slice_width();
+        let mut count = 0;
+        for i in 0..40 {
+            let xi = 3.7 + i as f64 / 40.0;
+            for s in m.slices_at(xi) {
+                let k = m.stiffness.at(s.s) * dz / (cb * cb);
+                let gap = m.separation_transverse(s.pair, s.s, s.z) * cb;
+                assert_eq!(
+                    s.stiffness.to_bits(),
+                    k.to_bits(),
+                    "{rig:?} ξ {xi} pair {} slice {}",
+                    s.pair,
+                    s.index
+                );
+                assert_eq!(
+                    s.gap.to_bits(),
+                    gap.to_bits(),
+                    "{rig:?} ξ {xi} pair {} slice {}",
+                    s.pair,
+                    s.index
+                );
+                count += 1;
+            }
+        }
+        assert!(count > 40 * m.slices, "{rig:?}: {count} slices");
+    }
+}

@@ -13,8 +13,8 @@
 //! ∂F/∂x + a₁ ∂F/∂v from the backend (the CPU backend: the analytic tangent of the
 //! field on its cavitated set, `ReynoldsSolver::tangent`; the kernels: their tangent
 //! solve). Per step
-//! the CPU does two matrix–vector products of the reduced size m (S⁻¹M and S⁻¹C′ are
-//! formed once per step size in `Stepper`) and no triangular solve.
+//! the CPU does one m × 2m matrix–vector product ([S⁻¹M | S⁻¹C′] is formed once per
+//! step size in `Stepper`), one m × 20 (Φ f) and no triangular solve.
 //!
 //! Lockstep (the batch backends; on the CPU backend each case runs alone on its own
 //! thread, see [`run_batch`]): at every Newton iteration all unconverged cases'
@@ -66,16 +66,14 @@ pub struct RunOptions {
 ///
 /// With S = K + a₀M + a₁C′ the Newmark step solves S X₁ = b + E f with
 /// b = F + M w_M + C′ w_C (w_M = a₀X + (4/dt)V + A, w_C = a₁X + V), so
-/// S⁻¹b = S⁻¹F + (S⁻¹M) w_M + (S⁻¹C′) w_C: the three are formed once here, and the
-/// prediction of a step is two m × m products and no triangular solve.
+/// S⁻¹b = S⁻¹F + [S⁻¹M | S⁻¹C′] [w_M; w_C]: the two are formed once here, and the
+/// prediction of a step is one m × 2m product ([`gemv_acc`]) and no triangular solve.
 struct Stepper {
     dt: f64,
     a0: f64,
     a1: f64,
-    /// S⁻¹M (m × m, s²).
-    s_mass: DMatrix<f64>,
-    /// S⁻¹C′ (m × m, s).
-    s_damping: DMatrix<f64>,
+    /// [S⁻¹M | S⁻¹C′] (m × 2m; s², then s): the prediction's operator on [w_M; w_C].
+    s_lin: DMatrix<f64>,
     /// S⁻¹F (m, reduced coordinates).
     s_forces: DVector<f64>,
     phi: DMatrix<f64>,
@@ -99,12 +97,14 @@ impl Stepper {
         let s_damping = lu.solve(&sys.damping).ok_or(DynamicsError::Singular)?;
         let s_forces = lu.solve(&sys.forces).ok_or(DynamicsError::Singular)?;
         let g = M20::from_fn(|i, j| phi[(i, j)]);
+        let mut s_lin = DMatrix::zeros(n, 2 * n);
+        s_lin.columns_mut(0, n).copy_from(&s_mass);
+        s_lin.columns_mut(n, n).copy_from(&s_damping);
         Ok(Stepper {
             dt,
             a0,
             a1,
-            s_mass,
-            s_damping,
+            s_lin,
             s_forces,
             phi,
             g,
@@ -145,6 +145,8 @@ struct CaseRun {
     v: DVector<f64>,
     a: DVector<f64>,
     scratch: DVector<f64>,
+    /// The prediction's [w_M; w_C] (2m): w_M = a₀X + (4/dt)V + A (m/s²), w_C = a₁X + V (m/s).
+    w: DVector<f64>,
     rhs: DVector<f64>,
     datum_b: [f64; 8],
     step: usize,
@@ -183,17 +185,55 @@ struct CaseRun {
     bearing_jac: [BearingJacobian; 4],
 }
 
-/// y += A x for a column-major A (n × k), column after column: the same products
-/// x_j a_ij summed in the same order as nalgebra's `y.gemv(1.0, A, x, 1.0)` (so
-/// bit-identical), on contiguous column slices the compiler vectorises.
-fn gemv_acc(y: &mut [f64], a: &DMatrix<f64>, x: &[f64]) {
+/// y += A x for a column-major A (n × k, `a` its n·k entries column after column) and
+/// x of length k: each y_i gets x_j a_ij added for j ascending, the same products summed
+/// in the same order as nalgebra's `y.gemv(1.0, A, x, 1.0)` and a column-after-column
+/// loop (so bit-identical to both), with the rows taken in blocks of 16 (then 8, 4, 1)
+/// whose partial sums stay in registers across the columns: one load and one
+/// multiply-add per entry of A instead of a load and a store of y as well (baseline
+/// x86-64 SSE2: two f64 per instruction). The integrator's per-step products (the
+/// prediction's S⁻¹M w_M + S⁻¹C′ w_C as one m × 2m product, Φ f) run through it.
+pub fn gemv_acc(y: &mut [f64], a: &[f64], x: &[f64]) {
     let n = y.len();
-    assert!(a.nrows() == n && a.ncols() == x.len());
-    for (col, &xj) in a.as_slice().chunks_exact(n).zip(x) {
-        for (yi, &aij) in y.iter_mut().zip(col) {
-            *yi += xj * aij;
+    assert_eq!(
+        a.len(),
+        n * x.len(),
+        "gemv_acc: A has {} entries, not {n} × {}",
+        a.len(),
+        x.len()
+    );
+    let mut r0 = 0;
+    while r0 + 16 <= n {
+        gemv_rows::<16>(y, a, x, r0);
+        r0 += 16;
+    }
+    if r0 + 8 <= n {
+        gemv_rows::<8>(y, a, x, r0);
+        r0 += 8;
+    }
+    if r0 + 4 <= n {
+        gemv_rows::<4>(y, a, x, r0);
+        r0 += 4;
+    }
+    while r0 < n {
+        gemv_rows::<1>(y, a, x, r0);
+        r0 += 1;
+    }
+}
+
+/// Rows r0..r0 + R of [`gemv_acc`], their sums held in R registers over the columns.
+#[inline(always)]
+fn gemv_rows<const R: usize>(y: &mut [f64], a: &[f64], x: &[f64], r0: usize) {
+    let n = y.len();
+    let yr: &mut [f64; R] = (&mut y[r0..r0 + R]).try_into().expect("R rows");
+    let mut acc = *yr;
+    for (col, &xj) in a.chunks_exact(n).zip(x) {
+        let c: &[f64; R] = col[r0..r0 + R].try_into().expect("R rows");
+        for r in 0..R {
+            acc[r] += xj * c[r];
         }
     }
+    *yr = acc;
 }
 
 /// The Newton matrix J = I − G ∂f/∂y for ∂f/∂y block-diagonal over the nonlinear
@@ -295,6 +335,7 @@ impl CaseRun {
             halved: Vec::new(),
             v: DVector::zeros(n),
             scratch: DVector::zeros(n),
+            w: DVector::zeros(2 * n),
             rhs: DVector::zeros(n),
             a,
             x,
@@ -359,14 +400,18 @@ impl CaseRun {
         let t1 = self.time + dt;
         // S⁻¹b = S⁻¹F + S⁻¹M (a0 X + (4/dt) V + A) + S⁻¹C′ (a1 X + V), with
         // F = F_ext − K_C X_R (rhs holds S⁻¹b from here to `finish`).
+        // One m × 2m product on w = [w_M; w_C]: the same sums in the same order as the
+        // S⁻¹M product followed by the S⁻¹C′ one.
+        let n = self.x.len();
         self.rhs.copy_from(&st.s_forces);
-        self.scratch.copy_from(&self.a);
-        self.scratch.axpy(a0, &self.x, 1.0);
-        self.scratch.axpy(4.0 / dt, &self.v, 1.0);
-        gemv_acc(self.rhs.as_mut_slice(), &st.s_mass, self.scratch.as_slice());
-        self.scratch.copy_from(&self.v);
-        self.scratch.axpy(a1, &self.x, 1.0);
-        gemv_acc(self.rhs.as_mut_slice(), &st.s_damping, self.scratch.as_slice());
+        let mut w_m = self.w.rows_mut(0, n);
+        w_m.copy_from(&self.a);
+        w_m.axpy(a0, &self.x, 1.0);
+        w_m.axpy(4.0 / dt, &self.v, 1.0);
+        let mut w_c = self.w.rows_mut(n, n);
+        w_c.copy_from(&self.v);
+        w_c.axpy(a1, &self.x, 1.0);
+        gemv_acc(self.rhs.as_mut_slice(), st.s_lin.as_slice(), self.w.as_slice());
         // Mass unbalance: m e Ω² rotating with each gear body on mesh DOFs 0, 1 and
         // 6, 7 (the first reduced coordinates), so S⁻¹ of it is Φ's columns 0, 1, 6, 7.
         let op = &self.model.config.operating;
@@ -529,7 +574,7 @@ impl CaseRun {
         // A = (X₁ − X) a0 − V (4/dt) − A and V = (X₁ − X) a1 − V (no allocation per step).
         let x1 = &mut self.scratch;
         x1.copy_from(&self.rhs);
-        gemv_acc(x1.as_mut_slice(), &st.phi, f.as_slice());
+        gemv_acc(x1.as_mut_slice(), st.phi.as_slice(), f.as_slice());
         let c_v = 4.0 / dt;
         for i in 0..x1.len() {
             let d = x1[i] - self.x[i];
@@ -965,29 +1010,28 @@ fn step_lockstep(
     let mut queries: Vec<BearingQuery> = Vec::with_capacity(4 * runs.len());
     let mut answers: Vec<Result<BearingAnswer, BearingError>> = Vec::with_capacity(4 * runs.len());
     let mut mesh_a: Vec<MeshAnswer> = Vec::with_capacity(runs.len());
+    // The lists that borrow the cases (mesh queries, the listed cases, their answers):
+    // their allocations, empty between uses ([`recycle`]).
+    let mut mesh_store: Vec<MeshQuery<'static>> = Vec::with_capacity(runs.len());
+    let mut listed_store: Vec<&'static mut CaseRun> = Vec::with_capacity(runs.len());
+    let mut chunks_store: Vec<&'static mut [Result<BearingAnswer, BearingError>]> = Vec::with_capacity(runs.len());
     for _ in 0..total {
         if let Some(limit_s) = opts.case_timeout_s {
             if t0.elapsed().as_secs_f64() > limit_s {
                 time_out(&mut runs, &mut errors, limit_s);
             }
         }
-        runs.par_iter_mut()
-            .flatten()
-            .filter(|c| c.running())
-            .for_each(|c| c.prepare(0));
+        for_each_case(&mut runs, CaseRun::running, |c| c.prepare(0));
         // gpuhost: the step's mesh slices, declared once (a batch backend uploads
         // them once per step; the Newton iterations below send states and gaps).
         {
-            let step_q: Vec<MeshQuery<'_>> = runs
-                .iter()
-                .flatten()
-                .filter(|c| c.running())
-                .map(|c| MeshQuery {
-                    slices: &c.slices,
-                    x: c.mesh_x(),
-                })
-                .collect();
+            let mut step_q: Vec<MeshQuery<'_>> = recycle(std::mem::take(&mut mesh_store));
+            step_q.extend(runs.iter().flatten().filter(|c| c.running()).map(|c| MeshQuery {
+                slices: &c.slices,
+                x: c.mesh_x(),
+            }));
             backend.mesh_step(&step_q);
+            mesh_store = recycle(step_q);
         }
         for _ in 0..max_newton {
             idx.clear();
@@ -1009,23 +1053,21 @@ fn step_lockstep(
             }
             answers.clear();
             answers.resize_with(queries.len(), || Ok(BearingAnswer::default()));
-            let mesh_q: Vec<MeshQuery<'_>> = idx
-                .iter()
-                .map(|&i| {
-                    let c = runs[i].as_ref().expect("listed");
-                    MeshQuery {
-                        slices: &c.slices,
-                        x: c.mesh_x(),
-                    }
-                })
-                .collect();
+            let mut mesh_q: Vec<MeshQuery<'_>> = recycle(std::mem::take(&mut mesh_store));
+            mesh_q.extend(idx.iter().map(|&i| {
+                let c = runs[i].as_ref().expect("listed");
+                MeshQuery {
+                    slices: &c.slices,
+                    x: c.mesh_x(),
+                }
+            }));
             mesh_a.clear();
             mesh_a.resize(idx.len(), MeshAnswer::default());
             // One call for both kernels (bearings, then mesh): one submission on a batch backend.
             backend.evaluate(&slots, &queries, &mut answers, &mesh_q, &mut mesh_a);
-            drop(mesh_q);
+            mesh_store = recycle(mesh_q);
             // Newton updates in parallel over the listed cases (answers in the same order).
-            let mut listed: Vec<&mut CaseRun> = Vec::with_capacity(idx.len());
+            let mut listed: Vec<&mut CaseRun> = recycle(std::mem::take(&mut listed_store));
             {
                 let mut k = 0;
                 for (i, r) in runs.iter_mut().enumerate() {
@@ -1036,31 +1078,40 @@ fn step_lockstep(
                 }
             }
             // Each case's answers: as many as it has journal bearings.
-            let mut chunks: Vec<&mut [Result<BearingAnswer, BearingError>]> = Vec::with_capacity(listed.len());
+            let mut chunks: Vec<&mut [Result<BearingAnswer, BearingError>]> =
+                recycle(std::mem::take(&mut chunks_store));
             let mut rest = answers.as_mut_slice();
             for c in &listed {
                 let (head, tail) = rest.split_at_mut(c.model.journal_slots().count());
                 chunks.push(head);
                 rest = tail;
             }
-            listed
-                .par_iter_mut()
-                .zip(chunks.par_iter_mut())
-                .zip(mesh_a.par_iter())
-                .for_each(|((c, ans), m)| {
-                    c.newton(0, ans, m);
-                    c.note_pressures(ans);
-                });
+            let update = |((c, ans), m): ((&mut &mut CaseRun, &mut &mut [_]), &MeshAnswer)| {
+                c.newton(0, ans, m);
+                c.note_pressures(ans);
+            };
+            if listed.len() > 1 {
+                listed
+                    .par_iter_mut()
+                    .zip(chunks.par_iter_mut())
+                    .zip(mesh_a.par_iter())
+                    .for_each(update);
+            } else {
+                listed
+                    .iter_mut()
+                    .zip(chunks.iter_mut())
+                    .zip(mesh_a.iter())
+                    .for_each(update);
+            }
+            listed_store = recycle(listed);
+            chunks_store = recycle(chunks);
         }
         // gpuhost: the recovery below re-slices cases in place: forget the step's slices.
         backend.mesh_step(&[]);
         // Close the converged steps first, then retry the others alone with halved
         // steps (a recovered step is closed by `recover`, never by `finish(0, …)`: the
         // full-step Φ does not apply to the last half step's S⁻¹b).
-        runs.par_iter_mut()
-            .flatten()
-            .filter(|c| c.running() && c.converged)
-            .for_each(|c| c.finish(0, true));
+        for_each_case(&mut runs, |c| c.running() && c.converged, |c| c.finish(0, true));
         for i in 0..runs.len() {
             let needs = runs[i].as_ref().is_some_and(|c| c.step_pending());
             if needs {
@@ -1074,6 +1125,30 @@ fn step_lockstep(
         }
     }
     Ok((runs, errors))
+}
+
+/// `f` on each case of the batch for which `pick` holds: in parallel over a batch, in
+/// line for a batch of one (the CPU backend runs each case alone on a thread of its
+/// own, so a fork-join per step would only add its overhead).
+fn for_each_case(
+    runs: &mut [Option<CaseRun>],
+    pick: impl Fn(&CaseRun) -> bool + Sync + Send,
+    f: impl Fn(&mut CaseRun) + Sync + Send,
+) {
+    if runs.len() > 1 {
+        runs.par_iter_mut().flatten().filter(|c| pick(c)).for_each(f);
+    } else {
+        runs.iter_mut().flatten().filter(|c| pick(c)).for_each(f);
+    }
+}
+
+/// An empty vector of `U` on the allocation of `v` (cleared): std's in-place collect
+/// keeps the allocation where `T` and `U` have one layout, as one list type of two
+/// lifetimes does, so the step loop's lists of borrowed queries and cases are rebuilt
+/// at every Newton iteration without allocating.
+fn recycle<T, U>(mut v: Vec<T>) -> Vec<U> {
+    v.clear();
+    v.into_iter().map(|_| unreachable!("cleared")).collect()
 }
 
 /// One case as it stands in flight at the end of its steps, kept instead of its

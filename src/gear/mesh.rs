@@ -186,6 +186,12 @@ impl MeshModel {
     /// Initial separation along the base tangent of pair `m` at roll distance `s` and
     /// axial position `z` (m).
     pub fn separation_transverse(&self, m: i64, s: f64, z: f64) -> f64 {
+        self.separation_across(self.pitch_separation(m), z, self.profile_separation(s))
+    }
+
+    /// The tip reliefs' part of [`MeshModel::separation_transverse`] at roll distance
+    /// `s` (m): the same along a contact line where s does not vary (spur gears).
+    fn profile_separation(&self, s: f64) -> f64 {
         let geo = &self.geometry;
         let ga = geo.path_of_contact;
         let [p, g] = &self.dev;
@@ -199,9 +205,22 @@ impl MeshModel {
             let len = g.relief_extent * ga;
             sep += g.relief(((geo.contact_start + len) - s) / len);
         }
+        sep
+    }
+
+    /// The pitch errors' part of [`MeshModel::separation_transverse`] of pair `m` (m).
+    fn pitch_separation(&self, m: i64) -> f64 {
+        let [p, g] = &self.dev;
+        p.pitch_error(m) + g.pitch_error(m)
+    }
+
+    /// [`MeshModel::separation_transverse`] at axial position `z` from its profile part
+    /// `sep` and pitch part `pitch`: crowning and misalignment added in that order.
+    fn separation_across(&self, pitch: f64, z: f64, mut sep: f64) -> f64 {
+        let [p, g] = &self.dev;
         sep += p.crown(z) + g.crown(z);
-        sep += p.pitch_error(m) + g.pitch_error(m);
-        let a = geo.operating_pressure_angle;
+        sep += pitch;
+        let a = self.geometry.operating_pressure_angle;
         sep += z * (self.misalignment[0] * a.sin() + self.misalignment[1] * a.cos());
         sep
     }
@@ -253,15 +272,29 @@ impl MeshModel {
         let span = geo.transverse_contact_ratio + geo.overlap_ratio;
         let m_lo = (xi - span).ceil() as i64 - 1;
         let m_hi = xi.floor() as i64 + 1;
+        // What depends on s alone (the stiffness, the tip reliefs) is kept from the
+        // previous slice while s repeats bit for bit (along a spur contact line), and
+        // the pitch errors once per pair: the same values as computed per slice.
+        let mut last_s: Option<(u64, f64, f64)> = None;
         for m in m_lo..=m_hi {
+            let s_m = geo.contact_start + (xi - m as f64) * geo.base_pitch;
+            let pitch = self.pitch_separation(m);
             for j in 0..self.slices {
                 let z = -0.5 * b + (j as f64 + 0.5) * dz;
-                let s = geo.contact_start + (xi - m as f64) * geo.base_pitch - (z + 0.5 * b) * tb;
+                let s = s_m - (z + 0.5 * b) * tb;
                 if s < geo.contact_start || s > geo.contact_end {
                     continue;
                 }
-                let k = self.stiffness.at(s) * dz / cb2;
-                let gap = self.separation_transverse(m, s, z) * geo.base_helix_angle.cos();
+                let (k, profile) = match last_s {
+                    Some((bits, k, profile)) if bits == s.to_bits() => (k, profile),
+                    _ => {
+                        let k = self.stiffness.at(s) * dz / cb2;
+                        let profile = self.profile_separation(s);
+                        last_s = Some((s.to_bits(), k, profile));
+                        (k, profile)
+                    }
+                };
+                let gap = self.separation_across(pitch, z, profile) * geo.base_helix_angle.cos();
                 out.push(Slice {
                     pair: m,
                     index: j,
