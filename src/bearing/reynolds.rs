@@ -156,6 +156,9 @@ pub struct ReynoldsSolver {
     rhs: Vec<f64>,
     cp: Vec<f64>,
     dp: Vec<f64>,
+    /// Thomas pivots of the free rows of the last solve (d_k + l_k c'_{k−1}), reused by
+    /// the tangent on the same cavitated set.
+    den: Vec<f64>,
     /// Tangent right-hand sides and solutions, ∂P/∂(X, Y, Vx, Vy) per free node.
     tan: Vec<[f64; 4]>,
 }
@@ -208,6 +211,7 @@ impl ReynoldsSolver {
             rhs: vec![0.0; m],
             cp: vec![0.0; m],
             dp: vec![0.0; m],
+            den: vec![1.0; m],
             tan: vec![[0.0; 4]; m],
         })
     }
@@ -343,25 +347,25 @@ impl ReynoldsSolver {
             &mut self.di[..m],
             &mut self.rhs[..m],
         );
+        // k·H³ of a mid-node is the right coefficient of one row and the left one of the
+        // next: one cube per mid-node (the same product, so the same value).
+        let mut a = k8 * hm_w[0] * hm_w[0] * hm_w[0];
         for kk in 0..m {
             let hl = hm_w[kk];
             let hr = hm_w[kk + 1];
             let hi = h_w[kk];
-            let a = k8 * hl * hl * hl;
             let b = k8 * hr * hr * hr;
             lo[kk] = a;
             up[kk] = b;
             di[kk] = a + b + beta * hi * hi * hi;
             let hdot = film_rate(cos_w[kk], sin_w[kk], vx, vy);
             rhs[kk] = -(2.0 / 3.0) * (omega * (hr - hl) / dt + 2.0 * hdot);
+            a = b;
         }
         self.rhs[0] += self.lo[0] * ps;
         self.rhs[m - 1] += self.up[m - 1] * ps;
-        for i in 0..n {
-            if i <= g || i >= n - g {
-                self.p[i] = ps;
-            }
-        }
+        self.p[..=g].fill(ps);
+        self.p[n - g..].fill(ps);
         match self.method {
             Method::ActiveSet => self.active_set(),
             Method::ProjectedSor {
@@ -375,76 +379,15 @@ impl ReynoldsSolver {
     /// Primal–dual active-set iteration (see the module doc).
     fn active_set(&mut self) -> Result<usize, BearingError> {
         let m = self.di.len();
-        let off = self.g + 1;
         // Round-off guard on the complementarity tests, relative to the data.
-        let mut scale = 0.0f64;
-        for kk in 0..m {
-            scale = scale.max(self.rhs[kk].abs());
-        }
+        let scale = self.rhs[..m].iter().fold(0.0f64, |s, r| s.max(r.abs()));
         let tiny = 1e-13 * scale.max(f64::MIN_POSITIVE);
         let max_it = m + 5;
         let mut flips = 0usize;
         for it in 1..=max_it {
-            // Thomas: rows d x_k − l x_{k−1} − u x_{k+1} = r, active rows x_k = 0. The first
-            // row's l·c'₋₁ and l·d'₋₁ are 0·0 (l = 0 there), so one formula serves every
-            // row with the same result; slices of length m keep the loops free of bounds
-            // checks.
-            let (lo, di, up, rhs) = (&self.lo[..m], &self.di[..m], &self.up[..m], &self.rhs[..m]);
-            let active = &mut self.active[..m];
-            let (cp, dp) = (&mut self.cp[..m], &mut self.dp[..m]);
-            let (mut c_prev, mut d_prev) = (0.0f64, 0.0f64);
-            for kk in 0..m {
-                let (l, d, u, r) = if active[kk] {
-                    (0.0, 1.0, 0.0, 0.0)
-                } else {
-                    (
-                        if kk > 0 { lo[kk] } else { 0.0 },
-                        di[kk],
-                        if kk + 1 < m { up[kk] } else { 0.0 },
-                        rhs[kk],
-                    )
-                };
-                let (c, dd) = if kk == 0 {
-                    (-u / d, r / d)
-                } else {
-                    let den = d + l * c_prev;
-                    (-u / den, (r + l * d_prev) / den)
-                };
-                cp[kk] = c;
-                dp[kk] = dd;
-                c_prev = c;
-                d_prev = dd;
-            }
-            let pw = &mut self.p[off..off + m];
-            let mut next = dp[m - 1];
-            pw[m - 1] = next;
-            for kk in (0..m - 1).rev() {
-                next = dp[kk] - cp[kk] * next;
-                pw[kk] = next;
-            }
-            flips = 0;
-            let p = &self.p;
-            for kk in 0..m {
-                let i = off + kk;
-                if active[kk] {
-                    let left = if kk > 0 { lo[kk] * p[i - 1] } else { 0.0 };
-                    let right = if kk + 1 < m { up[kk] * p[i + 1] } else { 0.0 };
-                    let lambda = -left - right - rhs[kk];
-                    if lambda < -tiny {
-                        active[kk] = false;
-                        flips += 1;
-                    }
-                } else if p[i] < -tiny / di[kk] {
-                    active[kk] = true;
-                    flips += 1;
-                }
-            }
+            self.thomas();
+            flips = self.update_active_set(tiny);
             if flips == 0 {
-                for kk in 0..m {
-                    if self.p[off + kk] < 0.0 {
-                        self.p[off + kk] = 0.0;
-                    }
-                }
                 return Ok(it);
             }
         }
@@ -454,6 +397,90 @@ impl ReynoldsSolver {
             iterations: max_it,
             change: flips as f64,
         })
+    }
+
+    /// One Thomas solve of the free rows d x_k − l x_{k−1} − u x_{k+1} = r with the
+    /// cavitated rows x_k = 0 (forward elimination c'_k = −u_k/δ_k, d'_k = (r_k +
+    /// l_k d'_{k−1})/δ_k with the pivot δ_k = d_k + l_k c'_{k−1}, kept in `den`; a
+    /// cavitated row gives c' = −0, d' = 0 and breaks the chain), back substitution into
+    /// the film nodes of `p`. The edge rows' couplings to the groove are in r. No
+    /// allocation; c'_{m−1} is not used.
+    fn thomas(&mut self) {
+        let m = self.di.len();
+        let off = self.g + 1;
+        let (lo, di, up, rhs) = (&self.lo[..m], &self.di[..m], &self.up[..m], &self.rhs[..m]);
+        let active = &self.active[..m];
+        let (cp, dp, den) = (&mut self.cp[..m], &mut self.dp[..m], &mut self.den[..m]);
+        let (mut c_prev, mut d_prev) = if active[0] {
+            (-0.0, 0.0)
+        } else {
+            den[0] = di[0];
+            (-up[0] / di[0], rhs[0] / di[0])
+        };
+        cp[0] = c_prev;
+        dp[0] = d_prev;
+        for kk in 1..m {
+            if active[kk] {
+                (c_prev, d_prev) = (-0.0, 0.0);
+            } else {
+                let l = lo[kk];
+                let pivot = di[kk] + l * c_prev;
+                c_prev = -up[kk] / pivot;
+                d_prev = (rhs[kk] + l * d_prev) / pivot;
+                den[kk] = pivot;
+            }
+            cp[kk] = c_prev;
+            dp[kk] = d_prev;
+        }
+        let pw = &mut self.p[off..off + m];
+        let mut next = dp[m - 1];
+        pw[m - 1] = next;
+        for kk in (0..m - 1).rev() {
+            next = dp[kk] - cp[kk] * next;
+            pw[kk] = next;
+        }
+    }
+
+    /// The complementarity test of the field just solved: a cavitated row whose
+    /// multiplier λ = −(l x_{k−1} + u x_{k+1} + r) is below −`tiny` is freed, a free
+    /// row with x_k < −`tiny`/d_k is cavitated. Returns the number of rows switched.
+    /// Clamps round-off negatives of the field to 0 on the way (each node once no
+    /// later row reads it); a switch makes the next Thomas solve overwrite them.
+    fn update_active_set(&mut self, tiny: f64) -> usize {
+        let m = self.di.len();
+        let off = self.g + 1;
+        let (lo, di, up, rhs) = (&self.lo[..m], &self.di[..m], &self.up[..m], &self.rhs[..m]);
+        let active = &mut self.active[..m];
+        // pw[k + 1] is row k's node, pw[0] the groove node before the film.
+        let pw = &mut self.p[off - 1..off + m];
+        let mut flips = 0usize;
+        let mut test = |kk: usize, left: f64, right: f64, x: f64| {
+            if active[kk] {
+                let lambda = -left - right - rhs[kk];
+                if lambda < -tiny {
+                    active[kk] = false;
+                    flips += 1;
+                }
+            } else if x < -tiny / di[kk] {
+                active[kk] = true;
+                flips += 1;
+            }
+        };
+        let clamp = |v: &mut f64| {
+            if *v < 0.0 {
+                *v = 0.0;
+            }
+        };
+        // The edge rows have no coupling term to the groove (it is in r).
+        test(0, 0.0, up[0] * pw[2], pw[1]);
+        for kk in 1..m - 1 {
+            test(kk, lo[kk] * pw[kk], up[kk] * pw[kk + 2], pw[kk + 1]);
+            clamp(&mut pw[kk]);
+        }
+        test(m - 1, lo[m - 1] * pw[m - 1], 0.0, pw[m]);
+        clamp(&mut pw[m - 1]);
+        clamp(&mut pw[m]);
+        flips
     }
 
     /// Tangent of the force of the last [`ReynoldsSolver::force`] call (same `omega`,
@@ -474,61 +501,73 @@ impl ReynoldsSolver {
         let dt = self.dtheta;
         let k8 = 8.0 / (15.0 * dt * dt);
         let ps = self.bearing.supply_pressure / self.pressure_scale(mu);
-        for kk in 0..m {
-            let i = off + kk;
-            let (l, d, u, r) = if self.active[kk] {
-                (0.0, 1.0, 0.0, [0.0; 4])
-            } else {
-                let (hl, hr, hi) = (self.hm[i - 1], self.hm[i], self.h[i]);
-                // H = 1 − X cos θ − Y sin θ: ∂H/∂X = −cos θ, ∂H/∂Y = −sin θ.
-                let dhl = [-self.cos_m[i - 1], -self.sin_m[i - 1]];
-                let dhr = [-self.cos_m[i], -self.sin_m[i]];
-                let dhi = [-self.cos_n[i], -self.sin_n[i]];
-                let pl = if kk > 0 { self.p[i - 1] } else { 0.0 };
-                let pr = if kk + 1 < m { self.p[i + 1] } else { 0.0 };
-                let mut r = [0.0; 4];
-                for q in 0..2 {
-                    let da = 3.0 * k8 * hl * hl * dhl[q];
-                    let db = 3.0 * k8 * hr * hr * dhr[q];
-                    let dd = da + db + 3.0 * self.beta * hi * hi * dhi[q];
-                    let mut dr = -(2.0 / 3.0) * omega * (dhr[q] - dhl[q]) / dt;
-                    if kk == 0 {
-                        dr += da * ps;
-                    }
-                    if kk + 1 == m {
-                        dr += db * ps;
-                    }
-                    r[q] = dr - (dd * self.p[i] - da * pl - db * pr);
-                    // Ḣ = −Vx cos θ − Vy sin θ enters the right-hand side as −(4/3)Ḣ.
-                    r[2 + q] = -(4.0 / 3.0) * dhi[q];
+        let beta = self.beta;
+        // Row kk's left mid-node, node and right mid-node are kk, kk + 1 and kk + 1 of
+        // these windows (node i = off + kk); pw[kk + 1] is its field value.
+        let (hm_w, cm_w, sm_w) = (
+            &self.hm[off - 1..off + m],
+            &self.cos_m[off - 1..off + m],
+            &self.sin_m[off - 1..off + m],
+        );
+        let (h_w, cn_w, sn_w) = (
+            &self.h[off..off + m],
+            &self.cos_n[off..off + m],
+            &self.sin_n[off..off + m],
+        );
+        let pw = &self.p[off - 1..off + m];
+        let (lo, cp, den, active) = (&self.lo[..m], &self.cp[..m], &self.den[..m], &self.active[..m]);
+        let tan = &mut self.tan[..m];
+        // ∂r/∂q − (∂A/∂q) P of free row kk, q = X, Y, Vx, Vy; pl, pr the neighbours' field
+        // values (0 at the edge rows, whose groove coupling enters as da·P_s or db·P_s).
+        let rows = |kk: usize, pl: f64, pr: f64| -> [f64; 4] {
+            let (hl, hr, hi) = (hm_w[kk], hm_w[kk + 1], h_w[kk]);
+            // H = 1 − X cos θ − Y sin θ: ∂H/∂X = −cos θ, ∂H/∂Y = −sin θ.
+            let dhl = [-cm_w[kk], -sm_w[kk]];
+            let dhr = [-cm_w[kk + 1], -sm_w[kk + 1]];
+            let dhi = [-cn_w[kk], -sn_w[kk]];
+            let mut r = [0.0; 4];
+            for q in 0..2 {
+                let da = 3.0 * k8 * hl * hl * dhl[q];
+                let db = 3.0 * k8 * hr * hr * dhr[q];
+                let dd = da + db + 3.0 * beta * hi * hi * dhi[q];
+                let mut dr = -(2.0 / 3.0) * omega * (dhr[q] - dhl[q]) / dt;
+                if kk == 0 {
+                    dr += da * ps;
                 }
-                (
-                    if kk > 0 { self.lo[kk] } else { 0.0 },
-                    self.di[kk],
-                    if kk + 1 < m { self.up[kk] } else { 0.0 },
-                    r,
-                )
-            };
-            if kk == 0 {
-                self.cp[0] = -u / d;
-                self.tan[0] = r.map(|v| v / d);
-            } else {
-                let den = d + l * self.cp[kk - 1];
-                self.cp[kk] = -u / den;
-                let prev = self.tan[kk - 1];
-                self.tan[kk] = std::array::from_fn(|q| (r[q] + l * prev[q]) / den);
+                if kk + 1 == m {
+                    dr += db * ps;
+                }
+                r[q] = dr - (dd * pw[kk + 1] - da * pl - db * pr);
+                // Ḣ = −Vx cos θ − Vy sin θ enters the right-hand side as −(4/3)Ḣ.
+                r[2 + q] = -(4.0 / 3.0) * dhi[q];
             }
+            r
+        };
+        // Forward elimination on the factorisation of the last force solve (its pivots
+        // and c', same cavitated set); cavitated rows stay 0.
+        tan[0] = if active[0] {
+            [0.0; 4]
+        } else {
+            rows(0, 0.0, pw[2]).map(|v| v / den[0])
+        };
+        for kk in 1..m {
+            tan[kk] = if active[kk] {
+                [0.0; 4]
+            } else {
+                let r = rows(kk, pw[kk], if kk + 1 < m { pw[kk + 2] } else { 0.0 });
+                let (l, pivot, prev) = (lo[kk], den[kk], tan[kk - 1]);
+                std::array::from_fn(|q| (r[q] + l * prev[q]) / pivot)
+            };
         }
         for kk in (0..m - 1).rev() {
-            let next = self.tan[kk + 1];
-            let c = self.cp[kk];
-            for (t, nx) in self.tan[kk].iter_mut().zip(next) {
+            let next = tan[kk + 1];
+            let c = cp[kk];
+            for (t, nx) in tan[kk].iter_mut().zip(next) {
                 *t -= c * nx;
             }
         }
         let mut sum = [[0.0; 4]; 2];
-        for (kk, t) in self.tan.iter().enumerate() {
-            let (cs, sn) = (self.cos_n[off + kk], self.sin_n[off + kk]);
+        for ((t, &cs), &sn) in tan.iter().zip(cn_w).zip(sn_w) {
             for (q, v) in t.iter().enumerate() {
                 sum[0][q] += v * cs;
                 sum[1][q] += v * sn;
@@ -611,18 +650,21 @@ impl ReynoldsSolver {
         let scale = self.pressure_scale(mu);
         let (mut fx, mut fy, mut pmax, mut imax) = (0.0, 0.0, f64::NEG_INFINITY, 0usize);
         let (mut side, mut grad) = (0.0, 0.0);
+        let (pf, hf, hmf) = (&self.p[..n], &self.h[..n], &self.hm[..n]);
+        let (cs, sn) = (&self.cos_n[..n], &self.sin_n[..n]);
+        // Node i and its successor (periodic: node 0 follows node N − 1).
         for i in 0..n {
-            let p = self.p[i];
-            fx += p * self.cos_n[i];
-            fy += p * self.sin_n[i];
+            let p = pf[i];
+            fx += p * cs[i];
+            fy += p * sn[i];
             if p > pmax {
                 pmax = p;
                 imax = i;
             }
-            let h = self.h[i];
+            let h = hf[i];
             side += h * h * h * p;
-            let ip = if i + 1 == n { 0 } else { i + 1 };
-            grad += self.hm[i] * (self.p[ip] - p);
+            let next = if i + 1 < n { pf[i + 1] } else { pf[0] };
+            grad += hmf[i] * (next - p);
         }
         // F = −∫∫ p n dA = −(2L/3) R ∫ p_c (cos θ, sin θ) dθ.
         let fscale = -(2.0 * l / 3.0) * r * scale * dt;
