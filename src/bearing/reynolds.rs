@@ -517,47 +517,64 @@ impl ReynoldsSolver {
         let pw = &self.p[off - 1..off + m];
         let (lo, cp, den, active) = (&self.lo[..m], &self.cp[..m], &self.den[..m], &self.active[..m]);
         let tan = &mut self.tan[..m];
-        // ∂r/∂q − (∂A/∂q) P of free row kk, q = X, Y, Vx, Vy; pl, pr the neighbours' field
-        // values (0 at the edge rows, whose groove coupling enters as da·P_s or db·P_s).
-        let rows = |kk: usize, pl: f64, pr: f64| -> [f64; 4] {
-            let (hl, hr, hi) = (hm_w[kk], hm_w[kk + 1], h_w[kk]);
-            // H = 1 − X cos θ − Y sin θ: ∂H/∂X = −cos θ, ∂H/∂Y = −sin θ.
-            let dhl = [-cm_w[kk], -sm_w[kk]];
-            let dhr = [-cm_w[kk + 1], -sm_w[kk + 1]];
-            let dhi = [-cn_w[kk], -sn_w[kk]];
-            let mut r = [0.0; 4];
-            for q in 0..2 {
-                let da = 3.0 * k8 * hl * hl * dhl[q];
-                let db = 3.0 * k8 * hr * hr * dhr[q];
-                let dd = da + db + 3.0 * beta * hi * hi * dhi[q];
-                let mut dr = -(2.0 / 3.0) * omega * (dhr[q] - dhl[q]) / dt;
+        // ∂r/∂q − (∂A/∂q) P of each free row, q = X, Y, Vx, Vy, eliminated forward on the
+        // factorisation of the last force solve (its pivots and c', same cavitated set);
+        // cavitated rows stay 0. H = 1 − X cos θ − Y sin θ: ∂H/∂X = −cos θ, ∂H/∂Y = −sin θ,
+        // so ∂(k H³)/∂q at a mid-node is 3k H² ∂H/∂q, the right term of one row and the
+        // left one of the next. The edge rows' groove coupling enters as da·P_s or db·P_s.
+        let (k3, b3, w) = (3.0 * k8, 3.0 * beta, -(2.0 / 3.0) * omega);
+        let mid = |j: usize| {
+            let t = k3 * hm_w[j] * hm_w[j];
+            (-cm_w[j], -sm_w[j], t * -cm_w[j], t * -sm_w[j])
+        };
+        let mut left = mid(0);
+        let mut prev = [0.0f64; 4];
+        for kk in 0..m {
+            let right = mid(kk + 1);
+            let (dhl_x, dhl_y, da_x, da_y) = left;
+            let (dhr_x, dhr_y, db_x, db_y) = right;
+            left = right;
+            if active[kk] {
+                prev = [0.0; 4];
+                tan[kk] = prev;
+                continue;
+            }
+            let hi = h_w[kk];
+            let (dhi_x, dhi_y) = (-cn_w[kk], -sn_w[kk]);
+            let ti = b3 * hi * hi;
+            let (pl, pc) = (if kk > 0 { pw[kk] } else { 0.0 }, pw[kk + 1]);
+            let pr = if kk + 1 < m { pw[kk + 2] } else { 0.0 };
+            let r_q = |da: f64, db: f64, dhl: f64, dhr: f64, dhi: f64| {
+                let dd = da + db + ti * dhi;
+                let mut dr = w * (dhr - dhl) / dt;
                 if kk == 0 {
                     dr += da * ps;
                 }
                 if kk + 1 == m {
                     dr += db * ps;
                 }
-                r[q] = dr - (dd * pw[kk + 1] - da * pl - db * pr);
-                // Ḣ = −Vx cos θ − Vy sin θ enters the right-hand side as −(4/3)Ḣ.
-                r[2 + q] = -(4.0 / 3.0) * dhi[q];
-            }
-            r
-        };
-        // Forward elimination on the factorisation of the last force solve (its pivots
-        // and c', same cavitated set); cavitated rows stay 0.
-        tan[0] = if active[0] {
-            [0.0; 4]
-        } else {
-            rows(0, 0.0, pw[2]).map(|v| v / den[0])
-        };
-        for kk in 1..m {
-            tan[kk] = if active[kk] {
-                [0.0; 4]
-            } else {
-                let r = rows(kk, pw[kk], if kk + 1 < m { pw[kk + 2] } else { 0.0 });
-                let (l, pivot, prev) = (lo[kk], den[kk], tan[kk - 1]);
-                std::array::from_fn(|q| (r[q] + l * prev[q]) / pivot)
+                dr - (dd * pc - da * pl - db * pr)
             };
+            // Ḣ = −Vx cos θ − Vy sin θ enters the right-hand side as −(4/3)Ḣ.
+            let r = [
+                r_q(da_x, db_x, dhl_x, dhr_x, dhi_x),
+                r_q(da_y, db_y, dhl_y, dhr_y, dhi_y),
+                -(4.0 / 3.0) * dhi_x,
+                -(4.0 / 3.0) * dhi_y,
+            ];
+            let pivot = den[kk];
+            prev = if kk == 0 {
+                r.map(|v| v / pivot)
+            } else {
+                let l = lo[kk];
+                [
+                    (r[0] + l * prev[0]) / pivot,
+                    (r[1] + l * prev[1]) / pivot,
+                    (r[2] + l * prev[2]) / pivot,
+                    (r[3] + l * prev[3]) / pivot,
+                ]
+            };
+            tan[kk] = prev;
         }
         for kk in (0..m - 1).rev() {
             let next = tan[kk + 1];
@@ -653,8 +670,7 @@ impl ReynoldsSolver {
         let (pf, hf, hmf) = (&self.p[..n], &self.h[..n], &self.hm[..n]);
         let (cs, sn) = (&self.cos_n[..n], &self.sin_n[..n]);
         // Node i and its successor (periodic: node 0 follows node N − 1).
-        for i in 0..n {
-            let p = pf[i];
+        let mut node = |i: usize, p: f64, next: f64| {
             fx += p * cs[i];
             fy += p * sn[i];
             if p > pmax {
@@ -663,9 +679,12 @@ impl ReynoldsSolver {
             }
             let h = hf[i];
             side += h * h * h * p;
-            let next = if i + 1 < n { pf[i + 1] } else { pf[0] };
             grad += hmf[i] * (next - p);
+        };
+        for (i, pair) in pf.windows(2).enumerate() {
+            node(i, pair[0], pair[1]);
         }
+        node(n - 1, pf[n - 1], pf[0]);
         // F = −∫∫ p n dA = −(2L/3) R ∫ p_c (cos θ, sin θ) dθ.
         let fscale = -(2.0 * l / 3.0) * r * scale * dt;
         let eps = (pos[0].hypot(pos[1]) / c).min(1.0 - 1e-300);
