@@ -643,3 +643,36 @@ fn analytic_tangent_matches_central_differences() {
     }
     report("analytic tangent", bad);
 }
+
+#[test]
+fn tangent_after_a_warm_start_equals_a_cold_one() {
+    // The tangent reuses the factorisation (pivots, c') of the force solve's last Thomas
+    // solve. After a warm start whose cavitated set had to change (the journal jumped
+    // from the other side of the bearing, several active-set steps), the last solve is
+    // on the converged set, which a cold solver reaches as well: the converged field is
+    // the same arithmetic on the same rows, so field, force and tangent must be equal to
+    // the last bit. Reference: a fresh solver at the same point (exact equality; the
+    // active-set method ends at the exact LCP solution, module doc of reynolds.rs).
+    let b = paper_bearing(true);
+    let c = b.clearance;
+    for (eps, ang, sq) in [(0.6, -1.6, 0.05), (0.8, 0.9, -0.1), (0.4, 2.8, 0.2)] {
+        let pos = [eps * c * f64::cos(ang), eps * c * f64::sin(ang)];
+        let vel = [sq * c * OMEGA, -0.5 * sq * c * OMEGA];
+        let mut warm = ReynoldsSolver::with_defaults(b.clone()).unwrap();
+        let far = warm.force([-pos[1], pos[0]], [-vel[1], vel[0]], OMEGA, MU).unwrap();
+        let sw = warm.force(pos, vel, OMEGA, MU).unwrap();
+        assert!(
+            far.iterations >= 2 && sw.iterations >= 2,
+            "the cavitated set must change in both solves (got {} and {} Thomas solves)",
+            far.iterations,
+            sw.iterations
+        );
+        let tw = warm.tangent(OMEGA, MU).unwrap();
+        let mut cold = ReynoldsSolver::with_defaults(b.clone()).unwrap();
+        let sc = cold.force(pos, vel, OMEGA, MU).unwrap();
+        let tc = cold.tangent(OMEGA, MU).unwrap();
+        assert_eq!(warm.field(), cold.field(), "field at eps {eps}");
+        assert_eq!(sw.force, sc.force, "force at eps {eps}");
+        assert_eq!(tw, tc, "tangent at eps {eps}");
+    }
+}
