@@ -63,7 +63,8 @@
 //!   Thomas solve of the tridiagonal system with the cavitated rows replaced by
 //!   P_i = 0; for an M-matrix it converges monotonically in finitely many steps and
 //!   ends at the exact LCP solution (round-off). Warm start = the previous active set,
-//!   so a Newton iteration of the dynamics typically costs one or two Thomas solves.
+//!   so a Newton iteration of the dynamics typically costs one or two Thomas solves
+//!   (1.02 per warm field on average in the paper case's stepping, counted 2026-12-21).
 //!
 //! The solve works in buffers sized at construction: no allocation, fixed loop
 //! bounds, the same index arithmetic a WGSL kernel will use.
@@ -487,11 +488,14 @@ impl ReynoldsSolver {
     /// `mu`) with respect to the journal position and velocity, on its cavitated set
     /// held fixed: ∂F/∂x (N/m) and ∂F/∂v (N·s/m). With the free rows A(X, Y) P =
     /// r(X, Y, Vx, Vy) of the converged active set, ∂P/∂q = A⁻¹ (∂r/∂q − (∂A/∂q) P) for
-    /// q = X, Y, Vx, Vy (cavitated nodes stay at 0): one Thomas factorisation with four
-    /// right-hand sides, ≈ 60 flops per free node, against four extra field solves of a
-    /// forward difference. Exact where the cavitated set does not change under a small
-    /// move (everywhere but on a measure-zero set of positions). Active-set method only
-    /// (`None` with projected SOR, whose cavitated set is not kept). No allocation.
+    /// q = X, Y, Vx, Vy (cavitated nodes stay at 0): four right-hand sides eliminated on
+    /// the factorisation of the force solve's last Thomas solve (its pivots and c', kept
+    /// by the solver; that solve is on the converged set), ≈ 60 flops per free node,
+    /// against four extra field solves of a forward difference. Exact where the
+    /// cavitated set does not change under a small move (everywhere but on a
+    /// measure-zero set of positions). Active-set method only (`None` with projected
+    /// SOR, whose cavitated set is not kept). Valid after a force or field solve of this
+    /// solver, as the field it differentiates. No allocation.
     pub fn tangent(&mut self, omega: f64, mu: f64) -> Option<ForceTangent> {
         if self.method != Method::ActiveSet {
             return None;
