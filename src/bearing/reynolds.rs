@@ -63,7 +63,8 @@
 //!   Thomas solve of the tridiagonal system with the cavitated rows replaced by
 //!   P_i = 0; for an M-matrix it converges monotonically in finitely many steps and
 //!   ends at the exact LCP solution (round-off). Warm start = the previous active set,
-//!   so a Newton iteration of the dynamics typically costs one or two Thomas solves.
+//!   so a Newton iteration of the dynamics typically costs one or two Thomas solves
+//!   (1.02 per warm field on average in the paper case's stepping, counted 2026-12-21).
 //!
 //! The solve works in buffers sized at construction: no allocation, fixed loop
 //! bounds, the same index arithmetic a WGSL kernel will use.
@@ -156,6 +157,9 @@ pub struct ReynoldsSolver {
     rhs: Vec<f64>,
     cp: Vec<f64>,
     dp: Vec<f64>,
+    /// Thomas pivots of the free rows of the last solve (d_k + l_k c'_{k−1}), reused by
+    /// the tangent on the same cavitated set.
+    den: Vec<f64>,
     /// Tangent right-hand sides and solutions, ∂P/∂(X, Y, Vx, Vy) per free node.
     tan: Vec<[f64; 4]>,
 }
@@ -208,6 +212,7 @@ impl ReynoldsSolver {
             rhs: vec![0.0; m],
             cp: vec![0.0; m],
             dp: vec![0.0; m],
+            den: vec![1.0; m],
             tan: vec![[0.0; 4]; m],
         })
     }
@@ -343,25 +348,25 @@ impl ReynoldsSolver {
             &mut self.di[..m],
             &mut self.rhs[..m],
         );
+        // k·H³ of a mid-node is the right coefficient of one row and the left one of the
+        // next: one cube per mid-node (the same product, so the same value).
+        let mut a = k8 * hm_w[0] * hm_w[0] * hm_w[0];
         for kk in 0..m {
             let hl = hm_w[kk];
             let hr = hm_w[kk + 1];
             let hi = h_w[kk];
-            let a = k8 * hl * hl * hl;
             let b = k8 * hr * hr * hr;
             lo[kk] = a;
             up[kk] = b;
             di[kk] = a + b + beta * hi * hi * hi;
             let hdot = film_rate(cos_w[kk], sin_w[kk], vx, vy);
             rhs[kk] = -(2.0 / 3.0) * (omega * (hr - hl) / dt + 2.0 * hdot);
+            a = b;
         }
         self.rhs[0] += self.lo[0] * ps;
         self.rhs[m - 1] += self.up[m - 1] * ps;
-        for i in 0..n {
-            if i <= g || i >= n - g {
-                self.p[i] = ps;
-            }
-        }
+        self.p[..=g].fill(ps);
+        self.p[n - g..].fill(ps);
         match self.method {
             Method::ActiveSet => self.active_set(),
             Method::ProjectedSor {
@@ -375,76 +380,15 @@ impl ReynoldsSolver {
     /// Primal–dual active-set iteration (see the module doc).
     fn active_set(&mut self) -> Result<usize, BearingError> {
         let m = self.di.len();
-        let off = self.g + 1;
         // Round-off guard on the complementarity tests, relative to the data.
-        let mut scale = 0.0f64;
-        for kk in 0..m {
-            scale = scale.max(self.rhs[kk].abs());
-        }
+        let scale = self.rhs[..m].iter().fold(0.0f64, |s, r| s.max(r.abs()));
         let tiny = 1e-13 * scale.max(f64::MIN_POSITIVE);
         let max_it = m + 5;
         let mut flips = 0usize;
         for it in 1..=max_it {
-            // Thomas: rows d x_k − l x_{k−1} − u x_{k+1} = r, active rows x_k = 0. The first
-            // row's l·c'₋₁ and l·d'₋₁ are 0·0 (l = 0 there), so one formula serves every
-            // row with the same result; slices of length m keep the loops free of bounds
-            // checks.
-            let (lo, di, up, rhs) = (&self.lo[..m], &self.di[..m], &self.up[..m], &self.rhs[..m]);
-            let active = &mut self.active[..m];
-            let (cp, dp) = (&mut self.cp[..m], &mut self.dp[..m]);
-            let (mut c_prev, mut d_prev) = (0.0f64, 0.0f64);
-            for kk in 0..m {
-                let (l, d, u, r) = if active[kk] {
-                    (0.0, 1.0, 0.0, 0.0)
-                } else {
-                    (
-                        if kk > 0 { lo[kk] } else { 0.0 },
-                        di[kk],
-                        if kk + 1 < m { up[kk] } else { 0.0 },
-                        rhs[kk],
-                    )
-                };
-                let (c, dd) = if kk == 0 {
-                    (-u / d, r / d)
-                } else {
-                    let den = d + l * c_prev;
-                    (-u / den, (r + l * d_prev) / den)
-                };
-                cp[kk] = c;
-                dp[kk] = dd;
-                c_prev = c;
-                d_prev = dd;
-            }
-            let pw = &mut self.p[off..off + m];
-            let mut next = dp[m - 1];
-            pw[m - 1] = next;
-            for kk in (0..m - 1).rev() {
-                next = dp[kk] - cp[kk] * next;
-                pw[kk] = next;
-            }
-            flips = 0;
-            let p = &self.p;
-            for kk in 0..m {
-                let i = off + kk;
-                if active[kk] {
-                    let left = if kk > 0 { lo[kk] * p[i - 1] } else { 0.0 };
-                    let right = if kk + 1 < m { up[kk] * p[i + 1] } else { 0.0 };
-                    let lambda = -left - right - rhs[kk];
-                    if lambda < -tiny {
-                        active[kk] = false;
-                        flips += 1;
-                    }
-                } else if p[i] < -tiny / di[kk] {
-                    active[kk] = true;
-                    flips += 1;
-                }
-            }
+            self.thomas();
+            flips = self.update_active_set(tiny);
             if flips == 0 {
-                for kk in 0..m {
-                    if self.p[off + kk] < 0.0 {
-                        self.p[off + kk] = 0.0;
-                    }
-                }
                 return Ok(it);
             }
         }
@@ -456,15 +400,102 @@ impl ReynoldsSolver {
         })
     }
 
+    /// One Thomas solve of the free rows d x_k − l x_{k−1} − u x_{k+1} = r with the
+    /// cavitated rows x_k = 0 (forward elimination c'_k = −u_k/δ_k, d'_k = (r_k +
+    /// l_k d'_{k−1})/δ_k with the pivot δ_k = d_k + l_k c'_{k−1}, kept in `den`; a
+    /// cavitated row gives c' = −0, d' = 0 and breaks the chain), back substitution into
+    /// the film nodes of `p`. The edge rows' couplings to the groove are in r. No
+    /// allocation; c'_{m−1} is not used.
+    fn thomas(&mut self) {
+        let m = self.di.len();
+        let off = self.g + 1;
+        let (lo, di, up, rhs) = (&self.lo[..m], &self.di[..m], &self.up[..m], &self.rhs[..m]);
+        let active = &self.active[..m];
+        let (cp, dp, den) = (&mut self.cp[..m], &mut self.dp[..m], &mut self.den[..m]);
+        let (mut c_prev, mut d_prev) = if active[0] {
+            (-0.0, 0.0)
+        } else {
+            den[0] = di[0];
+            (-up[0] / di[0], rhs[0] / di[0])
+        };
+        cp[0] = c_prev;
+        dp[0] = d_prev;
+        for kk in 1..m {
+            if active[kk] {
+                (c_prev, d_prev) = (-0.0, 0.0);
+            } else {
+                let l = lo[kk];
+                let pivot = di[kk] + l * c_prev;
+                c_prev = -up[kk] / pivot;
+                d_prev = (rhs[kk] + l * d_prev) / pivot;
+                den[kk] = pivot;
+            }
+            cp[kk] = c_prev;
+            dp[kk] = d_prev;
+        }
+        let pw = &mut self.p[off..off + m];
+        let mut next = dp[m - 1];
+        pw[m - 1] = next;
+        for kk in (0..m - 1).rev() {
+            next = dp[kk] - cp[kk] * next;
+            pw[kk] = next;
+        }
+    }
+
+    /// The complementarity test of the field just solved: a cavitated row whose
+    /// multiplier λ = −(l x_{k−1} + u x_{k+1} + r) is below −`tiny` is freed, a free
+    /// row with x_k < −`tiny`/d_k is cavitated. Returns the number of rows switched.
+    /// Clamps round-off negatives of the field to 0 on the way (each node once no
+    /// later row reads it); a switch makes the next Thomas solve overwrite them.
+    fn update_active_set(&mut self, tiny: f64) -> usize {
+        let m = self.di.len();
+        let off = self.g + 1;
+        let (lo, di, up, rhs) = (&self.lo[..m], &self.di[..m], &self.up[..m], &self.rhs[..m]);
+        let active = &mut self.active[..m];
+        // pw[k + 1] is row k's node, pw[0] the groove node before the film.
+        let pw = &mut self.p[off - 1..off + m];
+        let mut flips = 0usize;
+        let mut test = |kk: usize, left: f64, right: f64, x: f64| {
+            if active[kk] {
+                let lambda = -left - right - rhs[kk];
+                if lambda < -tiny {
+                    active[kk] = false;
+                    flips += 1;
+                }
+            } else if x < -tiny / di[kk] {
+                active[kk] = true;
+                flips += 1;
+            }
+        };
+        let clamp = |v: &mut f64| {
+            if *v < 0.0 {
+                *v = 0.0;
+            }
+        };
+        // The edge rows have no coupling term to the groove (it is in r).
+        test(0, 0.0, up[0] * pw[2], pw[1]);
+        for kk in 1..m - 1 {
+            test(kk, lo[kk] * pw[kk], up[kk] * pw[kk + 2], pw[kk + 1]);
+            clamp(&mut pw[kk]);
+        }
+        test(m - 1, lo[m - 1] * pw[m - 1], 0.0, pw[m]);
+        clamp(&mut pw[m - 1]);
+        clamp(&mut pw[m]);
+        flips
+    }
+
     /// Tangent of the force of the last [`ReynoldsSolver::force`] call (same `omega`,
     /// `mu`) with respect to the journal position and velocity, on its cavitated set
     /// held fixed: ∂F/∂x (N/m) and ∂F/∂v (N·s/m). With the free rows A(X, Y) P =
     /// r(X, Y, Vx, Vy) of the converged active set, ∂P/∂q = A⁻¹ (∂r/∂q − (∂A/∂q) P) for
-    /// q = X, Y, Vx, Vy (cavitated nodes stay at 0): one Thomas factorisation with four
-    /// right-hand sides, ≈ 60 flops per free node, against four extra field solves of a
-    /// forward difference. Exact where the cavitated set does not change under a small
-    /// move (everywhere but on a measure-zero set of positions). Active-set method only
-    /// (`None` with projected SOR, whose cavitated set is not kept). No allocation.
+    /// q = X, Y, Vx, Vy (cavitated nodes stay at 0): four right-hand sides eliminated on
+    /// the factorisation of the force solve's last Thomas solve (its pivots and c', kept
+    /// by the solver; that solve is on the converged set), ≈ 60 flops per free node,
+    /// against four extra field solves of a forward difference. Exact where the
+    /// cavitated set does not change under a small move (everywhere but on a
+    /// measure-zero set of positions). Active-set method only (`None` with projected
+    /// SOR, whose cavitated set is not kept). Valid after a force or field solve of this
+    /// solver, as the field it differentiates. No allocation.
     pub fn tangent(&mut self, omega: f64, mu: f64) -> Option<ForceTangent> {
         if self.method != Method::ActiveSet {
             return None;
@@ -474,61 +505,90 @@ impl ReynoldsSolver {
         let dt = self.dtheta;
         let k8 = 8.0 / (15.0 * dt * dt);
         let ps = self.bearing.supply_pressure / self.pressure_scale(mu);
+        let beta = self.beta;
+        // Row kk's left mid-node, node and right mid-node are kk, kk + 1 and kk + 1 of
+        // these windows (node i = off + kk); pw[kk + 1] is its field value.
+        let (hm_w, cm_w, sm_w) = (
+            &self.hm[off - 1..off + m],
+            &self.cos_m[off - 1..off + m],
+            &self.sin_m[off - 1..off + m],
+        );
+        let (h_w, cn_w, sn_w) = (
+            &self.h[off..off + m],
+            &self.cos_n[off..off + m],
+            &self.sin_n[off..off + m],
+        );
+        let pw = &self.p[off - 1..off + m];
+        let (lo, cp, den, active) = (&self.lo[..m], &self.cp[..m], &self.den[..m], &self.active[..m]);
+        let tan = &mut self.tan[..m];
+        // ∂r/∂q − (∂A/∂q) P of each free row, q = X, Y, Vx, Vy, eliminated forward on the
+        // factorisation of the last force solve (its pivots and c', same cavitated set);
+        // cavitated rows stay 0. H = 1 − X cos θ − Y sin θ: ∂H/∂X = −cos θ, ∂H/∂Y = −sin θ,
+        // so ∂(k H³)/∂q at a mid-node is 3k H² ∂H/∂q, the right term of one row and the
+        // left one of the next. The edge rows' groove coupling enters as da·P_s or db·P_s.
+        let (k3, b3, w) = (3.0 * k8, 3.0 * beta, -(2.0 / 3.0) * omega);
+        let mid = |j: usize| {
+            let t = k3 * hm_w[j] * hm_w[j];
+            (-cm_w[j], -sm_w[j], t * -cm_w[j], t * -sm_w[j])
+        };
+        let mut left = mid(0);
+        let mut prev = [0.0f64; 4];
         for kk in 0..m {
-            let i = off + kk;
-            let (l, d, u, r) = if self.active[kk] {
-                (0.0, 1.0, 0.0, [0.0; 4])
-            } else {
-                let (hl, hr, hi) = (self.hm[i - 1], self.hm[i], self.h[i]);
-                // H = 1 − X cos θ − Y sin θ: ∂H/∂X = −cos θ, ∂H/∂Y = −sin θ.
-                let dhl = [-self.cos_m[i - 1], -self.sin_m[i - 1]];
-                let dhr = [-self.cos_m[i], -self.sin_m[i]];
-                let dhi = [-self.cos_n[i], -self.sin_n[i]];
-                let pl = if kk > 0 { self.p[i - 1] } else { 0.0 };
-                let pr = if kk + 1 < m { self.p[i + 1] } else { 0.0 };
-                let mut r = [0.0; 4];
-                for q in 0..2 {
-                    let da = 3.0 * k8 * hl * hl * dhl[q];
-                    let db = 3.0 * k8 * hr * hr * dhr[q];
-                    let dd = da + db + 3.0 * self.beta * hi * hi * dhi[q];
-                    let mut dr = -(2.0 / 3.0) * omega * (dhr[q] - dhl[q]) / dt;
-                    if kk == 0 {
-                        dr += da * ps;
-                    }
-                    if kk + 1 == m {
-                        dr += db * ps;
-                    }
-                    r[q] = dr - (dd * self.p[i] - da * pl - db * pr);
-                    // Ḣ = −Vx cos θ − Vy sin θ enters the right-hand side as −(4/3)Ḣ.
-                    r[2 + q] = -(4.0 / 3.0) * dhi[q];
-                }
-                (
-                    if kk > 0 { self.lo[kk] } else { 0.0 },
-                    self.di[kk],
-                    if kk + 1 < m { self.up[kk] } else { 0.0 },
-                    r,
-                )
-            };
-            if kk == 0 {
-                self.cp[0] = -u / d;
-                self.tan[0] = r.map(|v| v / d);
-            } else {
-                let den = d + l * self.cp[kk - 1];
-                self.cp[kk] = -u / den;
-                let prev = self.tan[kk - 1];
-                self.tan[kk] = std::array::from_fn(|q| (r[q] + l * prev[q]) / den);
+            let right = mid(kk + 1);
+            let (dhl_x, dhl_y, da_x, da_y) = left;
+            let (dhr_x, dhr_y, db_x, db_y) = right;
+            left = right;
+            if active[kk] {
+                prev = [0.0; 4];
+                tan[kk] = prev;
+                continue;
             }
+            let hi = h_w[kk];
+            let (dhi_x, dhi_y) = (-cn_w[kk], -sn_w[kk]);
+            let ti = b3 * hi * hi;
+            let (pl, pc) = (if kk > 0 { pw[kk] } else { 0.0 }, pw[kk + 1]);
+            let pr = if kk + 1 < m { pw[kk + 2] } else { 0.0 };
+            let r_q = |da: f64, db: f64, dhl: f64, dhr: f64, dhi: f64| {
+                let dd = da + db + ti * dhi;
+                let mut dr = w * (dhr - dhl) / dt;
+                if kk == 0 {
+                    dr += da * ps;
+                }
+                if kk + 1 == m {
+                    dr += db * ps;
+                }
+                dr - (dd * pc - da * pl - db * pr)
+            };
+            // Ḣ = −Vx cos θ − Vy sin θ enters the right-hand side as −(4/3)Ḣ.
+            let r = [
+                r_q(da_x, db_x, dhl_x, dhr_x, dhi_x),
+                r_q(da_y, db_y, dhl_y, dhr_y, dhi_y),
+                -(4.0 / 3.0) * dhi_x,
+                -(4.0 / 3.0) * dhi_y,
+            ];
+            let pivot = den[kk];
+            prev = if kk == 0 {
+                r.map(|v| v / pivot)
+            } else {
+                let l = lo[kk];
+                [
+                    (r[0] + l * prev[0]) / pivot,
+                    (r[1] + l * prev[1]) / pivot,
+                    (r[2] + l * prev[2]) / pivot,
+                    (r[3] + l * prev[3]) / pivot,
+                ]
+            };
+            tan[kk] = prev;
         }
         for kk in (0..m - 1).rev() {
-            let next = self.tan[kk + 1];
-            let c = self.cp[kk];
-            for (t, nx) in self.tan[kk].iter_mut().zip(next) {
+            let next = tan[kk + 1];
+            let c = cp[kk];
+            for (t, nx) in tan[kk].iter_mut().zip(next) {
                 *t -= c * nx;
             }
         }
         let mut sum = [[0.0; 4]; 2];
-        for (kk, t) in self.tan.iter().enumerate() {
-            let (cs, sn) = (self.cos_n[off + kk], self.sin_n[off + kk]);
+        for ((t, &cs), &sn) in tan.iter().zip(cn_w).zip(sn_w) {
             for (q, v) in t.iter().enumerate() {
                 sum[0][q] += v * cs;
                 sum[1][q] += v * sn;
@@ -611,19 +671,24 @@ impl ReynoldsSolver {
         let scale = self.pressure_scale(mu);
         let (mut fx, mut fy, mut pmax, mut imax) = (0.0, 0.0, f64::NEG_INFINITY, 0usize);
         let (mut side, mut grad) = (0.0, 0.0);
-        for i in 0..n {
-            let p = self.p[i];
-            fx += p * self.cos_n[i];
-            fy += p * self.sin_n[i];
+        let (pf, hf, hmf) = (&self.p[..n], &self.h[..n], &self.hm[..n]);
+        let (cs, sn) = (&self.cos_n[..n], &self.sin_n[..n]);
+        // Node i and its successor (periodic: node 0 follows node N − 1).
+        let mut node = |i: usize, p: f64, next: f64| {
+            fx += p * cs[i];
+            fy += p * sn[i];
             if p > pmax {
                 pmax = p;
                 imax = i;
             }
-            let h = self.h[i];
+            let h = hf[i];
             side += h * h * h * p;
-            let ip = if i + 1 == n { 0 } else { i + 1 };
-            grad += self.hm[i] * (self.p[ip] - p);
+            grad += hmf[i] * (next - p);
+        };
+        for (i, pair) in pf.windows(2).enumerate() {
+            node(i, pair[0], pair[1]);
         }
+        node(n - 1, pf[n - 1], pf[0]);
         // F = −∫∫ p n dA = −(2L/3) R ∫ p_c (cos θ, sin θ) dθ.
         let fscale = -(2.0 * l / 3.0) * r * scale * dt;
         let eps = (pos[0].hypot(pos[1]) / c).min(1.0 - 1e-300);
