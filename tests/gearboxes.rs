@@ -895,6 +895,17 @@ fn mixed_journal_and_linear_supports_run_and_list_the_journal_bearings() {
     assert!(matches!(t.rows[0][col], gearsweep::sweep::export::Cell::Empty));
     let col = t.columns.iter().position(|c| c == "b3_eccentricity").unwrap();
     assert!(matches!(t.rows[0][col], gearsweep::sweep::export::Cell::Number(_)));
+    // … and carries the case's minimum mesh force and halvings (the record's values).
+    for (name, value) in [
+        ("min_mesh_force_n", r.min_mesh_force_n),
+        ("halvings", r.halvings as f64),
+    ] {
+        let col = t.columns.iter().position(|c| c == name).unwrap();
+        assert!(
+            matches!(t.rows[0][col], gearsweep::sweep::export::Cell::Number(v) if v == value),
+            "{name}"
+        );
+    }
     // The modal analysis takes it too.
     let m = gearsweep::shaft::rig_modes::rig_modes(&cfg, 1e9, cfg.shafts.bearing_spacing_mm, 6, 1000.0).unwrap();
     assert_eq!(m.report.frequencies_hz.len(), 6);

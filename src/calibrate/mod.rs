@@ -19,7 +19,7 @@ pub use spec::{Calibration, CalibrationSpec};
 
 use crate::search::{CandidateLog, DifferentialEvolution, Evaluation, LoggedCandidate, Optimiser};
 use crate::sweep::progress::Progress;
-use crate::sweep::{make_backend, BackendChoice, SweepError};
+use crate::sweep::{make_backend, SweepError};
 use evaluate::{dynamic_generation, dynamic_outcome, modal_generation, RunUp, TargetOutcome};
 use serde::{Deserialize, Serialize};
 use serde_json::{json, Value};
@@ -43,18 +43,8 @@ pub struct CalibrationManifest {
     pub spec: CalibrationSpec,
 }
 
-/// How to run a calibration.
-#[derive(Debug, Clone)]
-pub struct CalibrateOptions {
-    /// Result folder.
-    pub dir: PathBuf,
-    /// Continue a calibration in `dir`.
-    pub resume: bool,
-    /// Backend of the dynamic runs.
-    pub backend: BackendChoice,
-    /// Write figures.
-    pub figures: bool,
-}
+/// How to run a calibration (result folder, resume, backend, figures).
+pub type CalibrateOptions = crate::search::result_dir::SearchOptions;
 
 /// One evaluated candidate as the calibration sees it.
 #[derive(Debug, Clone, Serialize, Deserialize)]

@@ -24,7 +24,7 @@ use crate::search::{
     CandidateLog, DeSettings, DifferentialEvolution, Evaluation, LoggedCandidate, Nsga2, Nsga2Settings, Optimiser,
 };
 use crate::sweep::progress::Progress;
-use crate::sweep::{BackendChoice, SweepError};
+use crate::sweep::SweepError;
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 use spec::{measure_name, Limit};
@@ -45,18 +45,8 @@ pub struct OptimizationManifest {
     pub spec: OptimizeSpec,
 }
 
-/// How to run an optimisation.
-#[derive(Debug, Clone)]
-pub struct OptimizeOptions {
-    /// Result folder.
-    pub dir: PathBuf,
-    /// Continue the optimisation in `dir`.
-    pub resume: bool,
-    /// Backend of the dynamic runs.
-    pub backend: BackendChoice,
-    /// Write figures.
-    pub figures: bool,
-}
+/// How to run an optimisation (result folder, resume, backend, figures).
+pub type OptimizeOptions = crate::search::result_dir::SearchOptions;
 
 /// One constraint's outcome for one candidate.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

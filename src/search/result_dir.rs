@@ -9,7 +9,20 @@ use crate::sweep::SweepError;
 use serde::de::DeserializeOwned;
 use serde::Serialize;
 use serde_json::Value;
-use std::path::Path;
+use std::path::{Path, PathBuf};
+
+/// How to run a search (`gearsweep optimize`, `gearsweep calibrate`).
+#[derive(Debug, Clone)]
+pub struct SearchOptions {
+    /// Result folder.
+    pub dir: PathBuf,
+    /// Continue the search whose folder is `dir`.
+    pub resume: bool,
+    /// Backend of the dynamic runs.
+    pub backend: crate::backend::BackendChoice,
+    /// Write figures.
+    pub figures: bool,
+}
 
 /// Opens the result folder `dir` of a search whose own manifest would be `fresh` (a
 /// manifest type with the keys `spec_hash` and `spec`, the spec with its `name`): a

@@ -163,7 +163,8 @@ pub(crate) const FIXED: [&str; 6] = ["case_id", "index", "status", "failure_reas
 
 /// The table of `gearsweep speed-sweep`'s `results.csv`: one row per speed, per-gauge
 /// dynamic coefficients and per-bearing operating points (`b1_…` to `b4_…`, empty at a
-/// linear support).
+/// linear support), then Newton iterations, wall time, the minimum total mesh force
+/// `min_mesh_force_n` (N) and the step halvings `halvings` of each case.
 pub fn speed_sweep_table(results: &[CaseResult]) -> Table {
     let gauges = results.first().map(|r| r.gauges.len()).unwrap_or_default();
     let mut columns: Vec<String> = [
@@ -191,7 +192,7 @@ pub fn speed_sweep_table(results: &[CaseResult]) -> Table {
             columns.push(format!("b{b}_{q}"));
         }
     }
-    columns.extend(["newton_iterations_mean", "wall_time_s"].map(String::from));
+    columns.extend(["newton_iterations_mean", "wall_time_s", "min_mesh_force_n", "halvings"].map(String::from));
     let n = Cell::Number;
     let rows = results
         .iter()
@@ -226,7 +227,12 @@ pub fn speed_sweep_table(results: &[CaseResult]) -> Table {
                     None => row.extend(std::iter::repeat_n(Cell::Empty, 8)),
                 }
             }
-            row.extend([n(r.newton_iterations_mean), n(r.wall_time_s)]);
+            row.extend([
+                n(r.newton_iterations_mean),
+                n(r.wall_time_s),
+                n(r.min_mesh_force_n),
+                n(r.halvings as f64),
+            ]);
             row
         })
         .collect();
