@@ -2,7 +2,8 @@
 //! start with the thermal loop) and the time stepping, measured as two run lengths so
 //! that the per-case-step cost is their slope; the f64 mesh contact of one case, per
 //! slice and by contact-line moments (issue 14); the per-case set-up cold and warm and
-//! one full-model eigenproblem (issue 14). `GEARSWEEP_BENCH_QUICK=1` shrinks it.
+//! one full-model eigenproblem and one mesh rebuild of the static start (issue 14).
+//! `GEARSWEEP_BENCH_QUICK=1` shrinks it.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use gearsweep::backend::CpuBackend;
@@ -64,6 +65,17 @@ fn bench(c: &mut Criterion) {
         let ksub = m.rig.subsystem_stiffness(&kbar);
         g.bench_function(format!("generalized_eigen_{}dofs", m.dofs()), |b| {
             b.iter(|| black_box(generalized_eigen(black_box(&m.mass), black_box(&ksub)).unwrap()))
+        });
+    }
+    // One mesh rebuild of the static start (issue 14): the mesh element on a datum
+    // whose centre distance moved by 10 µm, the tooth profiles cached — the pair
+    // stiffness table on the profiles' cumulated section integrals.
+    {
+        let mut cfg = builtin(BuiltinRig::PaperSpur);
+        MeshModel::new(&cfg, 1540.0).unwrap();
+        cfg.gears.centre_distance_mm += 0.01;
+        g.bench_function("mesh_rebuild_moved_centre_distance", |b| {
+            b.iter(|| black_box(MeshModel::new(black_box(&cfg), 1540.0).unwrap()))
         });
     }
     for periods in [8usize, 40] {

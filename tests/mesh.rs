@@ -7,7 +7,10 @@ use gearsweep::config::{builtin, BuiltinRig, RigConfig};
 use gearsweep::gear::analysis::analyse;
 use gearsweep::gear::iso6336::iso6336_stiffness;
 use gearsweep::gear::root_stress::RootSection;
-use gearsweep::gear::stiffness::{cantilever_compliance, foundation_compliance, lundberg_compliance, Elastic};
+use gearsweep::gear::stiffness::{
+    cantilever_compliance, cantilever_compliance_n, cantilever_compliance_tabulated, foundation_compliance,
+    lundberg_compliance, Elastic,
+};
 use gearsweep::gear::{MeshModel, Vec12};
 
 const STEEL: Elastic = Elastic { e: 2.1e11, nu: 0.3 };
@@ -62,6 +65,56 @@ fn cantilever_terms_match_beam_closed_forms() {
         (qn / (beta.sin().powi(2) * l / (ep * t)) - 1.0).abs() < 1e-4,
         "compression {qn}"
     );
+}
+
+/// Largest relative difference of the cantilever sum q_b + q_s + q_n between the
+/// tabulated rule and the direct quadrature over `intervals`, on `points` load radii
+/// over the path of contact of both gears of `rig`.
+fn cantilever_spread(rig: BuiltinRig, intervals: usize, points: usize) -> f64 {
+    let m = MeshModel::new(&builtin(rig), 1540.0).unwrap();
+    let mut worst: f64 = 0.0;
+    for p in &m.profiles {
+        for i in 0..points {
+            let rc = p.r_form + (p.ra - p.r_form) * i as f64 / (points - 1) as f64;
+            let (xc, yc) = p.xy(rc);
+            let beta = (p.rb / rc).min(1.0).acos() - p.psi(rc);
+            let y_p = yc + xc * beta.tan();
+            let (b0, s0, n0) = cantilever_compliance_tabulated(p, rc, (xc, yc), y_p, beta, STEEL);
+            let (b1, s1, n1) = cantilever_compliance_n(|r| p.xy(r), p.rf, rc, y_p, beta, STEEL, intervals);
+            worst = worst.max(((b0 + s0 + n0) / (b1 + s1 + n1) - 1.0).abs());
+        }
+    }
+    worst
+}
+
+#[test]
+fn tabulated_cantilever_converges_to_the_direct_quadrature() {
+    // The pair-stiffness table integrates the Weber/Cornell cantilever on the profile's
+    // fixed grid of 4000 radius intervals (cumulated once per profile) instead of 400
+    // intervals from r_f to each load radius. Convergence check (paper spur and
+    // helical gears, the load radius from the form to the tip circle): against the
+    // direct rule at 40 000 intervals the tabulated one agrees within 2e-7 relative,
+    // closer than the former direct rule at 400 intervals does to it (its own
+    // discretisation error, ≈ 1e-6 on these gears), so the table moved towards the
+    // converged integral. Tolerances: the measured spreads with a factor ≈ 2 margin.
+    for rig in [BuiltinRig::PaperSpur, BuiltinRig::PaperHelical] {
+        let tabulated = cantilever_spread(rig, 40_000, 41);
+        let m = MeshModel::new(&builtin(rig), 1540.0).unwrap();
+        let p = &m.profiles[0];
+        let mut direct_400: f64 = 0.0;
+        for i in 0..41 {
+            let rc = p.r_form + (p.ra - p.r_form) * i as f64 / 40.0;
+            let (xc, yc) = p.xy(rc);
+            let beta = (p.rb / rc).min(1.0).acos() - p.psi(rc);
+            let y_p = yc + xc * beta.tan();
+            let a = cantilever_compliance_n(|r| p.xy(r), p.rf, rc, y_p, beta, STEEL, 400);
+            let b = cantilever_compliance_n(|r| p.xy(r), p.rf, rc, y_p, beta, STEEL, 40_000);
+            direct_400 = direct_400.max(((a.0 + a.1 + a.2) / (b.0 + b.1 + b.2) - 1.0).abs());
+        }
+        eprintln!("{rig:?}: tabulated vs 40 000 intervals {tabulated:.3e}, 400 intervals vs 40 000 {direct_400:.3e}");
+        assert!(tabulated < 2e-7, "{rig:?}: tabulated differs by {tabulated:e}");
+        assert!(tabulated < direct_400, "{rig:?}: {tabulated:e} ≥ {direct_400:e}");
+    }
 }
 
 #[test]

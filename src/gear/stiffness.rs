@@ -103,7 +103,7 @@ pub fn lundberg_compliance(el: Elastic, w: f64, length: f64, r_eq: f64) -> f64 {
 /// x and height y given by `section(t)` for t from `t0` (root) to `t1` (load point),
 /// loaded along a line at angle `beta_l` to the perpendicular of the centre line that
 /// meets the centre line at height `y_p` (Weber 1949; Cornell 1981 eqs. 3–5).
-/// Trapezoid rule over `QUAD` intervals of t.
+/// Trapezoid rule over `QUAD` (400) intervals of t.
 pub fn cantilever_compliance(
     section: impl Fn(f64) -> (f64, f64),
     t0: f64,
@@ -112,13 +112,27 @@ pub fn cantilever_compliance(
     beta_l: f64,
     el: Elastic,
 ) -> (f64, f64, f64) {
+    cantilever_compliance_n(section, t0, t1, y_p, beta_l, el, QUAD)
+}
+
+/// [`cantilever_compliance`] over `intervals` equal intervals of t (the direct
+/// quadrature, for convergence checks of the tabulated one).
+pub fn cantilever_compliance_n(
+    section: impl Fn(f64) -> (f64, f64),
+    t0: f64,
+    t1: f64,
+    y_p: f64,
+    beta_l: f64,
+    el: Elastic,
+    intervals: usize,
+) -> (f64, f64, f64) {
     let (sb, cb) = beta_l.sin_cos();
     let ep = el.e_plane_strain();
     let g = el.g();
     let (mut qb, mut qs, mut qn) = (0.0, 0.0, 0.0);
     let mut prev = section(t0);
-    for k in 1..=QUAD {
-        let t = t0 + (t1 - t0) * k as f64 / QUAD as f64;
+    for k in 1..=intervals {
+        let t = t0 + (t1 - t0) * k as f64 / intervals as f64;
         let cur = section(t);
         let dy = cur.1 - prev.1;
         let w = cur.0 + prev.0; // full thickness 2x at the interval's midpoint
@@ -131,14 +145,41 @@ pub fn cantilever_compliance(
     (qb, qs, qn)
 }
 
+/// Bending, shear and compression compliances (m²/N) of the cantilever of `profile`
+/// from the root circle to the load radius `rc` (m), the load line at `beta_l` meeting
+/// the centre line at height `y_p` (m): Cornell's integrals of
+/// [`cantilever_compliance`] written on the profile's cumulated section integrals
+/// ([`ToothProfile::section_integrals`], [`crate::gear::tooth::SECTION_INTERVALS`]
+/// equal intervals from r_f to r_a, the last one ending at `rc`), with
+/// (y_p − y)² = a² − 2aη + η², a = y_p − r_f, η = y − r_f. Same rule as the direct
+/// quadrature on a grid that does not depend on `rc`.
+pub fn cantilever_compliance_tabulated(
+    profile: &ToothProfile,
+    rc: f64,
+    xy_c: (f64, f64),
+    y_p: f64,
+    beta_l: f64,
+    el: Elastic,
+) -> (f64, f64, f64) {
+    let (sb, cb) = beta_l.sin_cos();
+    let ep = el.e_plane_strain();
+    let [s0, s1, s2, s3] = profile.section_integrals(rc, xy_c);
+    let a = y_p - profile.rf;
+    let qb = 12.0 * cb * cb / ep * (a * a * s0 - 2.0 * a * s1 + s2);
+    let qs = 1.2 * cb * cb / el.g() * s3;
+    let qn = sb * sb / ep * s3;
+    (qb, qs, qn)
+}
+
 /// Weber–Banaschek cantilever and Sainsot foundation compliances of a tooth of
-/// `profile` loaded at radius `rc` (m), with body bore radius `r_int` (m).
+/// `profile` loaded at radius `rc` (m), with body bore radius `r_int` (m); the
+/// cantilever terms by [`cantilever_compliance_tabulated`].
 pub fn tooth_compliance(profile: &ToothProfile, el: Elastic, rc: f64, r_int: f64) -> ToothCompliance {
     let (xc, yc) = profile.xy(rc);
     let alpha_c = (profile.rb / rc).min(1.0).acos();
     let beta_l = alpha_c - profile.psi(rc);
     let y_p = yc + xc * beta_l.tan();
-    let (qb, qs, qn) = cantilever_compliance(|r| profile.xy(r), profile.rf, rc, y_p, beta_l, el);
+    let (qb, qs, qn) = cantilever_compliance_tabulated(profile, rc, (xc, yc), y_p, beta_l, el);
     let theta_f = profile.root_half_angle();
     let s_f = 2.0 * profile.rf * theta_f;
     let qf = foundation_compliance(el.e, y_p - profile.rf, s_f, profile.rf / r_int, theta_f, beta_l);

@@ -13,12 +13,15 @@
 use super::geometry::{inv, GearGeometry, GearPairGeometry};
 use crate::config::ConfigError;
 use std::f64::consts::PI;
-use std::sync::Mutex;
+use std::sync::{Arc, Mutex};
 
 /// Radii in the generated table.
 const RADII: usize = 240;
 /// Rack positions rolled.
 const ROLL_STEPS: usize = 4000;
+/// Equal intervals of radius from the root to the tip circle on which the cantilever
+/// section integrals ([`SectionIntegrals`]) are cumulated.
+pub const SECTION_INTERVALS: usize = 4000;
 
 /// Generated transverse profile of one gear: ψ(R) from the root to the tip circle.
 #[derive(Debug, Clone)]
@@ -37,6 +40,81 @@ pub struct ToothProfile {
     radii: Vec<f64>,
     /// Half-thickness angle at each radius (rad).
     psi: Vec<f64>,
+    /// Cumulative cantilever section integrals from the root circle (shared by the
+    /// clones of a cached profile).
+    section: Arc<SectionIntegrals>,
+}
+
+/// Cumulative section integrals of the tooth as a cantilever on its centre line, from
+/// the root circle r_f to each radius of an equal grid of [`SECTION_INTERVALS`]
+/// intervals up to the tip circle: with full thickness w = 2x and height η = y − r_f
+/// (m), the sums over the intervals of the trapezoid-midpoint rule
+/// [∫ dy/w³ (m⁻²), ∫ η dy/w³ (m⁻¹), ∫ η² dy/w³ (1), ∫ dy/w (1)], w taken as the sum of
+/// the interval ends' half thicknesses and η at the mean of their heights. They depend
+/// on the profile alone, not on where it is loaded, so the Weber cantilever
+/// compliances at any load point are a few operations on them
+/// (`gear::stiffness::tooth_compliance`), instead of a quadrature per load point.
+#[derive(Debug, Clone)]
+pub struct SectionIntegrals {
+    /// Grid step in radius (m).
+    step: f64,
+    /// (x, y) at the grid radii r_f + k·step (m).
+    xy: Vec<(f64, f64)>,
+    /// The four integrals from r_f to each grid radius.
+    sums: Vec<[f64; 4]>,
+}
+
+/// The four integrands of [`SectionIntegrals`] over one interval from `a` to `b`
+/// ((x, y) at its ends, m), heights measured from `y0` (m).
+#[inline]
+fn section_increment(a: (f64, f64), b: (f64, f64), y0: f64) -> [f64; 4] {
+    let dy = b.1 - a.1;
+    let w = a.0 + b.0;
+    let eta = 0.5 * (a.1 + b.1) - y0;
+    let c = dy / (w * w * w);
+    [c, eta * c, eta * eta * c, dy / w]
+}
+
+impl SectionIntegrals {
+    /// Cumulates the integrals of `profile` from r_f to r_a.
+    fn new(profile: &ToothProfile) -> Self {
+        let step = (profile.ra - profile.rf) / SECTION_INTERVALS as f64;
+        let xy: Vec<(f64, f64)> = (0..=SECTION_INTERVALS)
+            .map(|k| profile.xy(profile.rf + step * k as f64))
+            .collect();
+        let mut sums = Vec::with_capacity(xy.len());
+        let mut acc = [0.0; 4];
+        sums.push(acc);
+        for k in 1..xy.len() {
+            let inc = section_increment(xy[k - 1], xy[k], profile.rf);
+            for (s, d) in acc.iter_mut().zip(inc) {
+                *s += d;
+            }
+            sums.push(acc);
+        }
+        SectionIntegrals { step, xy, sums }
+    }
+}
+
+impl ToothProfile {
+    /// The four section integrals of [`SectionIntegrals`] from the root circle to the
+    /// radius `rc` (m) where the profile point is `xy_c` = [`ToothProfile::xy`]`(rc)`:
+    /// the grid's sums up to the grid radius below `rc`, plus one interval from there to
+    /// `rc`. Units as in [`SectionIntegrals`]; heights from r_f.
+    pub fn section_integrals(&self, rc: f64, xy_c: (f64, f64)) -> [f64; 4] {
+        let s = &*self.section;
+        let f = ((rc - self.rf) / s.step).floor();
+        let k = if f > 0.0 {
+            (f as usize).min(SECTION_INTERVALS)
+        } else {
+            0
+        };
+        let mut out = s.sums[k];
+        for (o, d) in out.iter_mut().zip(section_increment(s.xy[k], xy_c, self.rf)) {
+            *o += d;
+        }
+        out
+    }
 }
 
 /// The inputs a generated profile depends on, bit for bit: the gear's own cutting
@@ -250,7 +328,7 @@ impl ToothProfile {
         }
         let psi: Vec<f64> = theta_max.iter().map(|t| PI / z - t).collect();
         let st = mt * (0.5 * PI + 2.0 * g.profile_shift * pair.normal_pressure_angle.tan());
-        Ok(ToothProfile {
+        let mut profile = ToothProfile {
             rb: g.rb(),
             rf,
             ra,
@@ -258,7 +336,14 @@ impl ToothProfile {
             inv_const: st / (2.0 * r) + inv(at),
             radii,
             psi,
-        })
+            section: Arc::new(SectionIntegrals {
+                step: 0.0,
+                xy: Vec::new(),
+                sums: Vec::new(),
+            }),
+        };
+        profile.section = Arc::new(SectionIntegrals::new(&profile));
+        Ok(profile)
     }
 
     /// Half-thickness angle of the analytic involute at radius R ≥ r_b (rad).
