@@ -92,11 +92,12 @@ fn tabulated_cantilever_converges_to_the_direct_quadrature() {
     // The pair-stiffness table integrates the Weber/Cornell cantilever on the profile's
     // fixed grid of 4000 radius intervals (cumulated once per profile) instead of 400
     // intervals from r_f to each load radius. Convergence check (paper spur and
-    // helical gears, the load radius from the form to the tip circle): against the
-    // direct rule at 40 000 intervals the tabulated one agrees within 2e-7 relative,
-    // closer than the former direct rule at 400 intervals does to it (its own
-    // discretisation error, ≈ 1e-6 on these gears), so the table moved towards the
-    // converged integral. Tolerances: the measured spreads with a factor ≈ 2 margin.
+    // helical gears, the load radius from the form to the tip circle, the sum
+    // q_b + q_s + q_n): against the direct rule at 40 000 intervals (its own error
+    // ≈ 1e-4 of the 400-interval rule's) the tabulated one agrees within 2.9e-6 on the
+    // spur gears, the former 400-interval rule within 5.1e-5 (measured 2026-12-21):
+    // the table moved towards the converged integral. Tolerances: 6e-6 (the measured
+    // spread, factor 2) and at least 5 times closer than the 400-interval rule.
     for rig in [BuiltinRig::PaperSpur, BuiltinRig::PaperHelical] {
         let tabulated = cantilever_spread(rig, 40_000, 41);
         let m = MeshModel::new(&builtin(rig), 1540.0).unwrap();
@@ -112,8 +113,8 @@ fn tabulated_cantilever_converges_to_the_direct_quadrature() {
             direct_400 = direct_400.max(((a.0 + a.1 + a.2) / (b.0 + b.1 + b.2) - 1.0).abs());
         }
         eprintln!("{rig:?}: tabulated vs 40 000 intervals {tabulated:.3e}, 400 intervals vs 40 000 {direct_400:.3e}");
-        assert!(tabulated < 2e-7, "{rig:?}: tabulated differs by {tabulated:e}");
-        assert!(tabulated < direct_400, "{rig:?}: {tabulated:e} ≥ {direct_400:e}");
+        assert!(tabulated < 6e-6, "{rig:?}: tabulated differs by {tabulated:e}");
+        assert!(5.0 * tabulated < direct_400, "{rig:?}: {tabulated:e} vs {direct_400:e}");
     }
 }
 

@@ -63,16 +63,13 @@ pub fn generalized_eigen(m: &DMatrix<f64>, k: &DMatrix<f64>) -> Result<Modes, Sh
     let ks = (k + k.transpose()) * 0.5;
     let chol = ms.cholesky().ok_or(ShaftError::MassNotPositiveDefinite { dofs: n })?;
     let l = chol.l();
-    let singular = ShaftError::MassNotPositiveDefinite { dofs: n };
     // A = L⁻¹ K L⁻ᵀ
-    let mut x = ks;
-    if !solve_triangular_in_place(&l, &mut x, Triangle::Lower) {
-        return Err(singular);
-    }
-    let mut a = x.transpose();
-    if !solve_triangular_in_place(&l, &mut a, Triangle::Lower) {
-        return Err(singular);
-    }
+    let x = l
+        .solve_lower_triangular(&ks)
+        .ok_or(ShaftError::MassNotPositiveDefinite { dofs: n })?;
+    let a = l
+        .solve_lower_triangular(&x.transpose())
+        .ok_or(ShaftError::MassNotPositiveDefinite { dofs: n })?;
     let a = (&a + a.transpose()) * 0.5;
     let eig = a.symmetric_eigen();
     let mut order: Vec<usize> = (0..n).collect();
@@ -83,60 +80,11 @@ pub fn generalized_eigen(m: &DMatrix<f64>, k: &DMatrix<f64>) -> Result<Modes, Sh
         y.set_column(c, &eig.eigenvectors.column(i));
     }
     // φ = L⁻ᵀ y
-    let mut shapes = y;
-    if !solve_triangular_in_place(&l.transpose(), &mut shapes, Triangle::Upper) {
-        return Err(singular);
-    }
+    let shapes = l
+        .transpose()
+        .solve_upper_triangular(&y)
+        .ok_or(ShaftError::MassNotPositiveDefinite { dofs: n })?;
     Ok(Modes { eigenvalues, shapes })
-}
-
-/// Which triangle of a matrix a triangular solve reads.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Triangle {
-    Lower,
-    Upper,
-}
-
-/// Solves T X = B in place (B ← X) for the lower or upper triangle T of the square
-/// matrix `t`, column by column of B: forward (backward) substitution with, per
-/// unknown i, x_i = b_i / t_ii and b_j ← −x_i t_ji + b_j below (above) it. The same
-/// operations in the same order as nalgebra's `solve_lower_triangular_mut` /
-/// `solve_upper_triangular_mut` (so the same bits), on contiguous column slices, which
-/// the compiler vectorises (nalgebra's strided generic loop ran ≈ 6 instructions per
-/// multiply-add: 393 M of a cold set-up's 2.1 G). Returns false, B partly solved,
-/// where a diagonal entry is zero.
-fn solve_triangular_in_place(t: &DMatrix<f64>, b: &mut DMatrix<f64>, triangle: Triangle) -> bool {
-    let n = t.nrows();
-    debug_assert_eq!(t.ncols(), n);
-    debug_assert_eq!(b.nrows(), n);
-    if n == 0 {
-        return true;
-    }
-    let ts = t.as_slice();
-    for col in b.as_mut_slice().chunks_exact_mut(n) {
-        for step in 0..n {
-            let i = if triangle == Triangle::Lower {
-                step
-            } else {
-                n - 1 - step
-            };
-            let diag = ts[i * n + i];
-            if diag == 0.0 {
-                return false;
-            }
-            let coeff = col[i] / diag;
-            col[i] = coeff;
-            let (rows, tcol) = if triangle == Triangle::Lower {
-                (&mut col[i + 1..], &ts[i * n + i + 1..(i + 1) * n])
-            } else {
-                (&mut col[..i], &ts[i * n..i * n + i])
-            };
-            for (y, &x) in rows.iter_mut().zip(tcol) {
-                *y = -coeff * x + *y;
-            }
-        }
-    }
-    true
 }
 
 /// What a mode mostly moves.
@@ -284,33 +232,4 @@ pub fn rig_modes(
         reports.into_iter().filter(|r| r.kind != ModeKind::RigidBody).collect(),
         rigid,
     ))
-}
-
-#[cfg(test)]
-mod triangular_tests {
-    use super::*;
-
-    /// The in-place triangular solves are nalgebra's, bit for bit (same operations in
-    /// the same order), for both triangles of a well-conditioned 9 × 9 matrix and a
-    /// 9 × 4 right-hand side. Tolerance: none (exact equality).
-    #[test]
-    fn in_place_solves_are_nalgebras_bit_for_bit() {
-        let t = DMatrix::from_fn(9, 9, |i, j| {
-            if i == j {
-                2.0 + 0.1 * i as f64
-            } else {
-                ((i * 7 + j * 3) % 11) as f64 / 13.0 - 0.4
-            }
-        });
-        let b = DMatrix::from_fn(9, 4, |i, j| ((i * 5 + j * 2) % 7) as f64 / 3.0 - 1.1);
-        let mut lower = b.clone();
-        assert!(solve_triangular_in_place(&t, &mut lower, Triangle::Lower));
-        assert_eq!(lower, t.solve_lower_triangular(&b).unwrap());
-        let mut upper = b.clone();
-        assert!(solve_triangular_in_place(&t, &mut upper, Triangle::Upper));
-        assert_eq!(upper, t.solve_upper_triangular(&b).unwrap());
-        let mut zero = t.clone();
-        zero[(3, 3)] = 0.0;
-        assert!(!solve_triangular_in_place(&zero, &mut b.clone(), Triangle::Lower));
-    }
 }
