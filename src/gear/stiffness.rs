@@ -17,14 +17,18 @@
 //!
 //! The pair stiffness k'(s) = 1/(q_1 + q_2 + q_c) is tabulated over the roll
 //! distance s from T1 and interpolated. For helical gears each slice is treated as
-//! the transverse spur section it cuts (the "staggered spur slices" model).
+//! the transverse spur section it cuts (the "staggered spur slices" model). The
+//! cantilever integrals of the table come from each profile's cumulated section
+//! integrals ([`cantilever_compliance_tabulated`]), so a table on a moved centre
+//! distance (the static start's datum iterations) costs no quadrature.
 
 use super::geometry::GearPairGeometry;
 use super::tooth::ToothProfile;
 
 /// Table points along the path of contact.
 const TABLE: usize = 161;
-/// Integration points from the root to the contact radius.
+/// Intervals of the direct quadrature ([`cantilever_compliance`]) from the root to the
+/// load radius.
 const QUAD: usize = 400;
 
 /// Elastic constants (Pa).
