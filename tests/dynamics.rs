@@ -401,3 +401,55 @@ fn asymmetric_bearings_share_the_mesh_force_by_statics() {
         );
     }
 }
+
+#[test]
+fn reused_bearing_jacobians_follow_the_reference_newton_path() {
+    // Modified Newton across steps (bearing Jacobians refreshed at most every 16 steps,
+    // the linear-response predictor) against the reference path (Jacobians at every
+    // step, constant-velocity predictor), paper spur case at 550 rad/s over 8 mesh
+    // periods. Both converge each step to a correction below the Newton tolerance
+    // (1e-10 m scaled, ≈ 1e-4 µm), so each run's state is within that of the step's
+    // exact root and the two differ by at most twice it per step; the damped linear
+    // response does not accumulate that (measured: ≈ 1e-6 µm). Bound: 2e-4 µm of DTE
+    // and journal position (twice the tolerance). A Jacobian too stale would cost
+    // iterations: the reuse must not need more than the reference's per step.
+    let run = |reference_newton| {
+        let mut c = builtin(BuiltinRig::PaperSpur);
+        c.simulation.mesh_periods = 8;
+        c.simulation.output_periods = 4;
+        let spec = CaseSpec::new(&c, 550.0, c.operating.torque_n_m, c.shafts.bearing_spacing_mm);
+        run_batch(
+            &[spec],
+            &mut CpuBackend::new(),
+            &RunOptions {
+                history: true,
+                reference_newton,
+                ..Default::default()
+            },
+        )
+        .remove(0)
+    };
+    let (reused, hr) = run(false);
+    let (reference, hx) = run(true);
+    assert_eq!(reused.status, "ok");
+    assert_eq!(reference.status, "ok");
+    assert_eq!((reused.halvings, reference.halvings), (0, 0));
+    assert!(
+        reused.newton_iterations_mean <= reference.newton_iterations_mean + 1e-9,
+        "Newton iterations per step: reused {} vs reference {}",
+        reused.newton_iterations_mean,
+        reference.newton_iterations_mean
+    );
+    assert_eq!(hr.len(), hx.len());
+    let (mut d_dte, mut d_journal): (f64, f64) = (0.0, 0.0);
+    for (a, b) in hr.iter().zip(&hx) {
+        d_dte = d_dte.max((a.dte_um - b.dte_um).abs());
+        for (p, q) in a.journals_um.iter().zip(&b.journals_um) {
+            d_journal = d_journal.max((p - q).abs());
+        }
+    }
+    assert!(d_dte <= 2e-4, "DTE: {d_dte} µm from the reference path");
+    assert!(d_journal <= 2e-4, "journals: {d_journal} µm from the reference path");
+    // The runs are not the same path (else the check above could not fail on reuse).
+    assert!(d_dte > 0.0, "the reuse changed nothing");
+}

@@ -12,7 +12,8 @@
 //! is updated at every iteration until it stops changing) and the bearing blocks
 //! ∂F/∂x + a₁ ∂F/∂v from the backend (the CPU backend: the analytic tangent of the
 //! field on its cavitated set, `ReynoldsSolver::tangent`; the kernels: their tangent
-//! solve). Per step
+//! solve), refreshed at most every JACOBIAN_STEPS steps (modified Newton across steps;
+//! sooner after a slow step or a halving). Per step
 //! the CPU does two matrix–vector products of the reduced size m (S⁻¹M and S⁻¹C′ are
 //! formed once per step size in `Stepper`) and no triangular solve.
 //!
@@ -26,6 +27,7 @@
 //! halvings are counted per case (`halvings` in the results).
 
 use super::model::{bearing_name, CaseModel, CaseSpec, NONLINEAR_DOFS};
+use super::newton_lu::NewtonLu;
 use super::reduction::Reduced;
 use super::results::{BearingResult, CaseResult, HistoryRow};
 use super::static_start::{static_start, StaticState};
@@ -49,8 +51,19 @@ const MAX_HALVINGS: u32 = 3;
 /// Convergence: scaled correction (m; rotations × 0.1 m) below this (0.1 nm against
 /// deflections of tens of µm).
 const TOLERANCE: f64 = 1e-10;
-/// The bearings' Jacobians are recomputed every this many Newton iterations.
+/// Within a step, the bearings' Jacobians are recomputed every this many Newton
+/// iterations after the last refresh.
 const JACOBIAN_REFRESH: usize = 3;
+
+/// Modified Newton across steps: one refresh of the bearing Jacobians serves at most
+/// this many steps (paper rigs, 100–700 rad/s: the second correction of a step stays
+/// ≤ 1e-11 m with Jacobians never refreshed, against the 1e-10 m tolerance; 16 keeps
+/// the tangents at ≈ 0.25–0.5 per step and the Jacobian within a mesh period's motion).
+const JACOBIAN_STEPS: usize = 16;
+/// ... and a step whose contraction |dy_last|/|dy_first| exceeded this (a Jacobian
+/// whose error contracts a correction less than 1000-fold), or that took more than
+/// two Newton iterations, refreshes them at the next step.
+const JACOBIAN_CONTRACTION: f64 = 1e-3;
 
 /// Run settings beyond the config.
 #[derive(Debug, Clone, Default)]
@@ -60,6 +73,10 @@ pub struct RunOptions {
     /// Wall-time limit of one case (s): a case still running after this long fails
     /// with [`DynamicsError::CaseTimeout`] (checked once per time step).
     pub case_timeout_s: Option<f64>,
+    /// The reference Newton path: bearing Jacobians refreshed at every step's first
+    /// iteration and a constant-velocity predictor (no reuse across steps), for
+    /// checking the default path against it.
+    pub reference_newton: bool,
 }
 
 /// The Newmark constants and the step's solution operators for one step size.
@@ -156,7 +173,7 @@ struct CaseRun {
     f: V20,
     jf: M20,
     /// LU of the Newton matrix I − G ∂f/∂y of the last iteration (step level `jac_level`).
-    jac_lu: nalgebra::LU<f64, nalgebra::Const<NONLINEAR_DOFS>, nalgebra::Const<NONLINEAR_DOFS>>,
+    newton_lu: NewtonLu,
     jac_level: u32,
     last_dy: V20,
     slices: Vec<Slice>,
@@ -179,8 +196,22 @@ struct CaseRun {
     linear_bearings: Option<f64>,
     /// Constant total mesh stiffness (N/m along the line of action) instead of the time-varying one.
     constant_mesh: Option<f64>,
-    /// Bearing Jacobians (∂F/∂x, ∂F/∂v) of the current step's first iteration.
+    /// Bearing Jacobians (∂F/∂x, ∂F/∂v) of the last refresh.
     bearing_jac: [BearingJacobian; 4],
+    /// Steps since `bearing_jac` was computed (0: in the current step).
+    jac_age: usize,
+    /// Newton iteration of the current step that refreshed `bearing_jac` (when `jac_age` is 0).
+    jac_iter: usize,
+    /// Refresh the bearing Jacobians at the current step's first iteration.
+    jac_due: bool,
+    /// Scaled size of the current step's first Newton correction (m).
+    first_size: f64,
+    /// Scaled size of the last Newton correction (m).
+    last_size: f64,
+    /// f at the last converged state, linearised from its last evaluation.
+    f_conv: V20,
+    /// [`RunOptions::reference_newton`].
+    reference_newton: bool,
 }
 
 /// y += A x for a column-major A (n × k), column after column: the same products
@@ -306,7 +337,7 @@ impl CaseRun {
             y_prev: V20::zeros(),
             f: V20::zeros(),
             jf: M20::zeros(),
-            jac_lu: M20::identity().lu(),
+            newton_lu: NewtonLu::default(),
             jac_level: u32::MAX,
             last_dy: V20::zeros(),
             slices: Vec::new(),
@@ -331,6 +362,13 @@ impl CaseRun {
             linear_bearings,
             constant_mesh,
             bearing_jac: [([[0.0; 2]; 2], [[0.0; 2]; 2]); 4],
+            jac_age: 0,
+            jac_iter: 0,
+            jac_due: true,
+            first_size: 0.0,
+            last_size: 0.0,
+            f_conv: V20::zeros(),
+            reference_newton: opts.reference_newton,
             model,
             stat,
             sys,
@@ -382,8 +420,33 @@ impl CaseRun {
         }
         self.y_lin = V20::from_fn(|i, _| self.rhs[i]);
         self.y_prev = V20::from_fn(|i, _| self.x[i]);
-        // Predictor: constant-velocity extrapolation of the nonlinear DOFs.
+        // Predictor: constant-velocity extrapolation of the nonlinear DOFs, then (same
+        // step size as the last factorised Newton matrix) the response of the step to
+        // f linearised at the last converged state (y_n, v_n) with its ∂f/∂y = J
+        // (∂F/∂x + a₁∂F/∂v on the bearings) and ∂F/∂v = J_v: v(y) − v_n =
+        // a₁(y − y_n) − 2v_n, so (I − G J)(y − y_n) = y_lin − y_n + G (f_n − 2 J_v v_n),
+        // one solve with the factorisation at hand. Its first corrections are 3–30×
+        // smaller than the extrapolation's (2.0 iterations per step either way, fewer
+        // of 3: the first iteration's correction, ≥ 1e-9 m, is never within the
+        // tolerance, so a step still needs two fields).
         self.y = V20::from_fn(|i, _| self.x[i] + dt * self.v[i]);
+        if !self.reference_newton && self.jac_level == level && self.step > 0 {
+            let mut fl = self.f_conv;
+            for b in 0..4 {
+                let dfdv = self.bearing_jac[b].1;
+                for i in 0..2 {
+                    for j in 0..2 {
+                        fl[12 + 2 * b + i] -= 2.0 * dfdv[i][j] * self.v[12 + 2 * b + j];
+                    }
+                }
+            }
+            let rhs = self.y_lin - self.y_prev + st.g * fl;
+            if let Some(d) = self.solve_newton(&rhs) {
+                if d.iter().all(|v| v.is_finite()) {
+                    self.y = self.y_prev + d;
+                }
+            }
+        }
         let xi = t1 / self.model.mesh_period();
         self.model.mesh.slices_at_into(xi, &mut self.slices);
         if let Some(k_mean) = self.constant_mesh {
@@ -397,6 +460,38 @@ impl CaseRun {
         self.iterations = 0;
         self.converged = false;
         self.active_prev = usize::MAX;
+        // Modified Newton across steps: the bearing Jacobians of an earlier step serve
+        // this one unless they are due (see `close_newton`).
+        if self.linear_bearings.is_none() {
+            self.jac_age += 1;
+        }
+        if level > 0 || self.reference_newton || self.jac_age >= JACOBIAN_STEPS {
+            self.jac_due = true;
+        }
+    }
+
+    /// Whether this Newton iteration asks the backend for the bearing Jacobians: at the
+    /// first iteration of a step when they are due, then every JACOBIAN_REFRESH
+    /// iterations after the last refresh of the step; an iteration beyond the second of
+    /// a step still on an earlier step's Jacobians refreshes them.
+    fn wants_jacobian(&self) -> bool {
+        let i = self.iterations;
+        if self.jac_age == 0 {
+            i > self.jac_iter && (i - self.jac_iter) % JACOBIAN_REFRESH == 0
+        } else if i == 0 {
+            self.jac_due
+        } else {
+            i >= 2
+        }
+    }
+
+    /// After a converged step: whether the next step refreshes the bearing Jacobians
+    /// (more than two iterations, or a contraction above JACOBIAN_CONTRACTION).
+    fn close_newton(&mut self) {
+        let ratio = self.last_size / self.first_size.max(f64::MIN_POSITIVE);
+        if self.iterations > 2 || ratio > JACOBIAN_CONTRACTION {
+            self.jac_due = true;
+        }
     }
 
     /// The Reynolds queries of the journal bearings (slot order; a linear support sends none).
@@ -414,11 +509,9 @@ impl CaseRun {
                 vel: [vel(ix), vel(iy)],
                 omega: self.model.bearing_speeds[b],
                 mu: self.stat.viscosities[b],
-                // Modified Newton on the bearings: their Jacobian at the first iteration
-                // of a step and every JACOBIAN_REFRESH iterations after (refreshing it at
-                // every iteration measured no faster: the mean stays ≈ 2 iterations per
-                // step); the mesh block is exact.
-                jacobian: self.iterations % JACOBIAN_REFRESH == 0,
+                // Modified Newton on the bearings, across steps (`wants_jacobian`); the
+                // mesh block is exact.
+                jacobian: self.wants_jacobian(),
             }
         })
     }
@@ -461,6 +554,7 @@ impl CaseRun {
                 });
             }
         }
+        let refresh = self.wants_jacobian();
         for (k, b) in self.model.journal_slots().enumerate() {
             if bearings[k].is_err() {
                 let e = std::mem::replace(&mut bearings[k], Ok(BearingAnswer::default()));
@@ -468,7 +562,7 @@ impl CaseRun {
                 return;
             }
             let ans = bearings[k].as_ref().expect("checked");
-            if self.iterations % JACOBIAN_REFRESH == 0 || self.linear_bearings.is_some() {
+            if refresh || self.linear_bearings.is_some() {
                 self.bearing_jac[b] = (ans.dfdx, ans.dfdv);
             }
             let (dfdx, dfdv) = self.bearing_jac[b];
@@ -479,16 +573,21 @@ impl CaseRun {
                 }
             }
         }
+        if refresh && self.linear_bearings.is_none() {
+            self.jac_age = 0;
+            self.jac_iter = self.iterations;
+            self.jac_due = false;
+        }
         let r = self.y - self.y_lin - st.g * f;
         // J = I − G ∂f/∂y and its LU are reused when ∂f/∂y is bit-equal to the previous
         // iteration's of this step (same mesh contact set, bearing Jacobians not
         // refreshed: the usual second iteration), so the step is exactly the same.
         let reuse = self.iterations > 0 && self.jac_level == level && self.jf == jf;
         if !reuse {
-            self.jac_lu = newton_matrix(&st.g, &jf).lu();
+            self.newton_lu.factor(newton_matrix(&st.g, &jf).as_slice());
             self.jac_level = level;
         }
-        let dy = match self.jac_lu.solve(&(-r)) {
+        let dy = match self.solve_newton(&(-r)) {
             Some(d) => d,
             None => {
                 self.failed = Some(DynamicsError::Singular);
@@ -507,11 +606,22 @@ impl CaseRun {
             self.failed = Some(DynamicsError::NonFinite { step: self.step });
             return;
         }
+        if self.iterations == 1 {
+            self.first_size = size;
+        }
+        self.last_size = size;
         let stable = mesh.active == self.active_prev;
         self.active_prev = mesh.active;
         if size < TOLERANCE && stable {
             self.converged = true;
+            self.close_newton();
         }
+    }
+
+    /// J⁻¹ b with the last factorised Newton matrix; None when it is singular.
+    fn solve_newton(&self, b: &V20) -> Option<V20> {
+        let mut x: [f64; NONLINEAR_DOFS] = std::array::from_fn(|i| b[i]);
+        self.newton_lu.solve(&mut x).then(|| V20::from_column_slice(&x))
     }
 
     /// Closes a converged step of size dt: X, V, A updates and outputs.
@@ -524,6 +634,7 @@ impl CaseRun {
         let (dt, a0, a1) = (st.dt, st.a0, st.a1);
         // f at the final y, linearised from the last evaluation.
         let f = self.f + self.jf * self.last_dy;
+        self.f_conv = f;
         // X_{n+1} = S⁻¹b + Φ f (rhs holds S⁻¹b).
         // In place, with the same operations in the same order as
         // A = (X₁ − X) a0 − V (4/dt) − A and V = (X₁ − X) a1 − V (no allocation per step).
@@ -662,6 +773,8 @@ impl CaseRun {
             }
             if ok {
                 self.failed = None;
+                // The next full step starts from fresh bearing Jacobians.
+                self.jac_due = true;
                 self.acc.halvings += level as usize;
                 self.close_step(iterations);
                 return Ok(());

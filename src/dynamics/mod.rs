@@ -7,6 +7,7 @@
 pub mod condensation;
 pub mod integrator;
 pub mod model;
+pub mod newton_lu;
 pub mod reduction;
 pub mod results;
 pub mod shared_setup;

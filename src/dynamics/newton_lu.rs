@@ -1,0 +1,144 @@
+//! LU factorisation with partial pivoting of the Newton matrix J = I − G ∂f/∂y on the
+//! nonlinear DOFs (20 × 20, column-major, fixed size): the right-looking elimination
+//! on contiguous columns, in place and without allocation, for the per-iteration
+//! update of the time integrator (nalgebra's generic LU costs several times the
+//! ≈ n³/3 multiply-adds on a fixed size this small).
+
+/// Size of the Newton system (the nonlinear DOFs).
+pub const N: usize = super::model::NONLINEAR_DOFS;
+
+/// P J = L U of one N × N matrix: L unit lower and U upper in `lu`, column-major;
+/// `perm[k]` the row swapped with row k at elimination step k.
+#[derive(Debug, Clone)]
+pub struct NewtonLu {
+    lu: [f64; N * N],
+    perm: [usize; N],
+}
+
+impl Default for NewtonLu {
+    /// The factorisation of the identity.
+    fn default() -> Self {
+        let mut lu = [0.0; N * N];
+        for k in 0..N {
+            lu[k * N + k] = 1.0;
+        }
+        NewtonLu {
+            lu,
+            perm: std::array::from_fn(|k| k),
+        }
+    }
+}
+
+impl NewtonLu {
+    /// Factorises the column-major matrix `a` (N × N). Returns false, and leaves a
+    /// factorisation that `solve` refuses, when a pivot is zero or not finite.
+    pub fn factor(&mut self, a: &[f64]) -> bool {
+        assert_eq!(a.len(), N * N);
+        let lu = &mut self.lu;
+        lu.copy_from_slice(a);
+        for k in 0..N {
+            // Pivot: the largest |a_ik| of column k on and below the diagonal.
+            let col = &lu[k * N..(k + 1) * N];
+            let mut p = k;
+            for i in k + 1..N {
+                if col[i].abs() > col[p].abs() {
+                    p = i;
+                }
+            }
+            self.perm[k] = p;
+            let pivot = col[p];
+            if pivot == 0.0 || !pivot.is_finite() {
+                self.perm[k] = usize::MAX;
+                return false;
+            }
+            if p != k {
+                for j in 0..N {
+                    lu.swap(j * N + k, j * N + p);
+                }
+            }
+            // Multipliers l_ik = a_ik / a_kk below the diagonal.
+            let inv = 1.0 / pivot;
+            for v in &mut lu[k * N + k + 1..(k + 1) * N] {
+                *v *= inv;
+            }
+            // Rank-1 update of the trailing columns: a_ij −= l_ik a_kj.
+            let (head, tail) = lu.split_at_mut((k + 1) * N);
+            let l = &head[k * N + k + 1..(k + 1) * N];
+            for colj in tail.chunks_exact_mut(N) {
+                let akj = colj[k];
+                if akj != 0.0 {
+                    for (x, &li) in colj[k + 1..].iter_mut().zip(l) {
+                        *x -= li * akj;
+                    }
+                }
+            }
+        }
+        true
+    }
+
+    /// Solves J x = b in place (`b` becomes x). Returns false when the factorisation
+    /// failed.
+    pub fn solve(&self, b: &mut [f64; N]) -> bool {
+        if self.perm.contains(&usize::MAX) {
+            return false;
+        }
+        let lu = &self.lu;
+        // Forward: L z = P b, column after column.
+        for k in 0..N {
+            b.swap(k, self.perm[k]);
+            let bk = b[k];
+            if bk != 0.0 {
+                for (x, &l) in b[k + 1..].iter_mut().zip(&lu[k * N + k + 1..(k + 1) * N]) {
+                    *x -= l * bk;
+                }
+            }
+        }
+        // Backward: U x = z, column after column.
+        for k in (0..N).rev() {
+            b[k] /= lu[k * N + k];
+            let bk = b[k];
+            for (x, &u) in b[..k].iter_mut().zip(&lu[k * N..k * N + k]) {
+                *x -= u * bk;
+            }
+        }
+        true
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn solves_a_pivoting_system_to_rounding() {
+        // A matrix whose first pivot is zero (partial pivoting needed) and well
+        // conditioned otherwise; reference: the residual of each row, |(Jx − b)_i| ≤ 1e-13 Σ_j |J_ij x_j|
+        // (LU with partial pivoting is backward stable: ≈ n ε = 4e-15 of it).
+        let a: Vec<f64> = (0..N * N)
+            .map(|idx| {
+                let (i, j) = (idx % N, idx / N);
+                if i == 0 && j == 0 {
+                    0.0
+                } else if i == j {
+                    4.0 + i as f64
+                } else {
+                    ((i * 7 + j * 3) % 5) as f64 * 0.3 - 0.6
+                }
+            })
+            .collect();
+        let mut f = NewtonLu::default();
+        assert!(f.factor(&a));
+        let b: [f64; N] = std::array::from_fn(|i| 1.0 + i as f64);
+        let mut x = b;
+        assert!(f.solve(&mut x));
+        for i in 0..N {
+            let r: f64 = (0..N).map(|j| a[j * N + i] * x[j]).sum::<f64>() - b[i];
+            let scale: f64 = (0..N).map(|j| (a[j * N + i] * x[j]).abs()).sum();
+            assert!(r.abs() <= 1e-13 * scale, "row {i}: residual {r} of {scale}");
+        }
+        let mut singular = a.clone();
+        singular.iter_mut().take(N).for_each(|v| *v = 0.0);
+        assert!(!f.factor(&singular));
+        assert!(!f.solve(&mut x));
+    }
+}
