@@ -410,9 +410,10 @@ fn reused_bearing_jacobians_follow_the_reference_newton_path() {
     // periods. Both converge each step to a correction below the Newton tolerance
     // (1e-10 m scaled, ≈ 1e-4 µm), so each run's state is within that of the step's
     // exact root and the two differ by at most twice it per step; the damped linear
-    // response does not accumulate that (measured: ≈ 1e-6 µm). Bound: 2e-4 µm of DTE
-    // and journal position (twice the tolerance). A Jacobian too stale would cost
-    // iterations: the reuse must not need more than the reference's per step.
+    // response does not accumulate that (measured: 5e-8 µm of DTE, 3e-6 µm of journal
+    // position). Bound: 2e-4 µm of DTE and journal position (twice the tolerance). A
+    // Jacobian too stale would cost iterations: the reuse must not need more than the
+    // reference's per step.
     let run = |reference_newton| {
         let mut c = builtin(BuiltinRig::PaperSpur);
         c.simulation.mesh_periods = 8;
@@ -452,4 +453,39 @@ fn reused_bearing_jacobians_follow_the_reference_newton_path() {
     assert!(d_journal <= 2e-4, "journals: {d_journal} µm from the reference path");
     // The runs are not the same path (else the check above could not fail on reuse).
     assert!(d_dte > 0.0, "the reuse changed nothing");
+}
+
+#[test]
+fn the_newton_lu_solves_a_pivoting_system_to_rounding() {
+    // A matrix whose first pivot is zero (partial pivoting needed) and well
+    // conditioned otherwise (src/dynamics/newton_lu.rs). Reference: the residual of each
+    // row, |(Jx − b)_i| ≤ 1e-13 Σ_j |J_ij x_j| (LU with partial pivoting is backward
+    // stable: ≈ n ε = 4e-15 of it); a zero column must be refused.
+    const N: usize = gearsweep::dynamics::newton_lu::N;
+    let a: Vec<f64> = (0..N * N)
+        .map(|idx| {
+            let (i, j) = (idx % N, idx / N);
+            if i == 0 && j == 0 {
+                0.0
+            } else if i == j {
+                4.0 + i as f64
+            } else {
+                ((i * 7 + j * 3) % 5) as f64 * 0.3 - 0.6
+            }
+        })
+        .collect();
+    let mut f = gearsweep::dynamics::newton_lu::NewtonLu::default();
+    assert!(f.factor(&a));
+    let b: [f64; N] = std::array::from_fn(|i| 1.0 + i as f64);
+    let mut x = b;
+    assert!(f.solve(&mut x));
+    for i in 0..N {
+        let r: f64 = (0..N).map(|j| a[j * N + i] * x[j]).sum::<f64>() - b[i];
+        let scale: f64 = (0..N).map(|j| (a[j * N + i] * x[j]).abs()).sum();
+        assert!(r.abs() <= 1e-13 * scale, "row {i}: residual {r} of {scale}");
+    }
+    let mut singular = a.clone();
+    singular.iter_mut().take(N).for_each(|v| *v = 0.0);
+    assert!(!f.factor(&singular));
+    assert!(!f.solve(&mut x));
 }
