@@ -582,7 +582,8 @@ impl CaseRun {
         // J = I − G ∂f/∂y and its LU are reused when ∂f/∂y is bit-equal to the previous
         // iteration's of this step (same mesh contact set, bearing Jacobians not
         // refreshed: the usual second iteration), so the step is exactly the same.
-        let reuse = self.iterations > 0 && self.jac_level == level && self.jf == jf;
+        // (Compared as slices: nalgebra's matrix `==` walks its element iterator.)
+        let reuse = self.iterations > 0 && self.jac_level == level && self.jf.as_slice() == jf.as_slice();
         if !reuse {
             self.newton_lu.factor(newton_matrix(&st.g, &jf).as_slice());
             self.jac_level = level;

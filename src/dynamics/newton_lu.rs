@@ -87,9 +87,13 @@ impl NewtonLu {
             return false;
         }
         let lu = &self.lu;
-        // Forward: L z = P b, column after column.
+        // P b: the row swaps of the elimination in their order (the stored L is that
+        // of the fully permuted matrix).
         for k in 0..N {
             b.swap(k, self.perm[k]);
+        }
+        // Forward: L z = P b, column after column.
+        for k in 0..N {
             let bk = b[k];
             if bk != 0.0 {
                 for (x, &l) in b[k + 1..].iter_mut().zip(&lu[k * N + k + 1..(k + 1) * N]) {
