@@ -427,16 +427,15 @@ impl CaseRun {
         // a₁(y − y_n) − 2v_n, so (I − G J)(y − y_n) = y_lin − y_n + G (f_n − 2 J_v v_n),
         // one solve with the factorisation at hand. Its first corrections are 3–30×
         // smaller than the extrapolation's (2.0 iterations per step either way, fewer
-        // of 3: the first iteration's correction, ≥ 1e-9 m, is never within the
-        // tolerance, so a step still needs two fields).
+        // of 3: the first iteration's correction, 3–400× the tolerance at the median on
+        // the paper rigs, is not within it, so a step still needs two fields).
         self.y = V20::from_fn(|i, _| self.x[i] + dt * self.v[i]);
         if !self.reference_newton && self.jac_level == level && self.step > 0 {
             let mut fl = self.f_conv;
-            for b in 0..4 {
-                let dfdv = self.bearing_jac[b].1;
-                for i in 0..2 {
-                    for j in 0..2 {
-                        fl[12 + 2 * b + i] -= 2.0 * dfdv[i][j] * self.v[12 + 2 * b + j];
+            for (b, (_, dfdv)) in self.bearing_jac.iter().enumerate() {
+                for (i, row) in dfdv.iter().enumerate() {
+                    for (j, d) in row.iter().enumerate() {
+                        fl[12 + 2 * b + i] -= 2.0 * d * self.v[12 + 2 * b + j];
                     }
                 }
             }
