@@ -3,6 +3,7 @@ CLI's JSON for the same case: the same library, so the values are equal exactly
 (wall times aside)."""
 
 import threading
+import time
 
 import numpy as np
 import pandas as pd
@@ -117,13 +118,18 @@ def test_run_releases_the_gil(tiny):
 
     t = threading.Thread(target=tick)
     t.start()
+    start = time.perf_counter()
     try:
-        gs.run(tiny, speed_rad_s=300, backend="cpu", mesh_periods=8)
+        # Long enough (≈ 0.1 s and more) that a free ticker makes many more than 5 ticks.
+        gs.run(tiny, speed_rad_s=300, backend="cpu", mesh_periods=64)
     finally:
+        elapsed = time.perf_counter() - start
         stop.set()
         t.join()
+    # The test only discriminates when the case outlasts several tick periods.
+    assert elapsed > 0.05, f"case took {elapsed:.3f} s: too short to tell"
     # A held GIL would leave the ticker at one or two ticks for the whole case.
-    assert len(ticks) > 5
+    assert len(ticks) > 5, f"{len(ticks)} ticks in {elapsed:.3f} s"
 
 
 def test_speed_sweep_equals_cli(tiny, tiny_file, tmp_path):
