@@ -1019,11 +1019,23 @@ fn failed_result(spec: &CaseSpec, e: &DynamicsError, wall: f64) -> CaseResult {
 /// On the other backends (the GPU's, its twin) the batch runs in lockstep, all
 /// unconverged cases' queries in one call per Newton iteration; `wall_time_s` is the
 /// batch's wall time over its cases.
+///
+/// A batch of one case on such a backend runs on the caller's thread with a backend of
+/// its own too: the shared CPU backend spreads a call's four bearings over rayon's
+/// pool, and handing four 2 µs fields to the pool and waiting for them twice per
+/// Newton iteration cost more than the fields (≈ 4 context switches per step; measured
+/// on the paper case at 550 rad/s, 2-core sandbox: 41 → 24 µs per case-step, results
+/// bit-identical).
 pub fn run_batch(
     specs: &[CaseSpec],
     backend: &mut dyn Backend,
     opts: &RunOptions,
 ) -> Vec<(CaseResult, Vec<HistoryRow>)> {
+    if specs.len() == 1 {
+        if let Some(mut own) = backend.for_one_case() {
+            return run_lockstep(specs, own.as_mut(), opts);
+        }
+    }
     if specs.len() > 1 {
         let own: Option<Vec<Box<dyn Backend>>> = specs.iter().map(|_| backend.for_one_case()).collect();
         if let Some(mut own) = own {
