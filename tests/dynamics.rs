@@ -238,6 +238,16 @@ fn light_load_on_a_large_clearance_finds_its_equilibrium() {
 /// The paper spur case at 550 rad/s over 8 mesh periods (window: the last 4) with
 /// `max_newton_iterations` and `steps_per_mesh_period`, and its history.
 fn history_550(max_newton: usize, steps_per_period: usize) -> (CaseResult, Vec<HistoryRow>) {
+    history_550_with(max_newton, steps_per_period, false)
+}
+
+/// The paper spur case at 550 rad/s over 8 mesh periods (output window 4) with its
+/// history; `reference_newton`: the Newton path with Jacobians at every step.
+fn history_550_with(
+    max_newton: usize,
+    steps_per_period: usize,
+    reference_newton: bool,
+) -> (CaseResult, Vec<HistoryRow>) {
     let mut c = builtin(BuiltinRig::PaperSpur);
     c.simulation.mesh_periods = 8;
     c.simulation.output_periods = 4;
@@ -249,6 +259,7 @@ fn history_550(max_newton: usize, steps_per_period: usize) -> (CaseResult, Vec<H
         &mut CpuBackend::new(),
         &RunOptions {
             history: true,
+            reference_newton,
             ..Default::default()
         },
     )
@@ -414,22 +425,8 @@ fn reused_bearing_jacobians_follow_the_reference_newton_path() {
     // position). Bound: 2e-4 µm of DTE and journal position (twice the tolerance). A
     // Jacobian too stale would cost iterations: the reuse must not need more than the
     // reference's per step.
-    let run = |reference_newton| {
-        let mut c = builtin(BuiltinRig::PaperSpur);
-        c.simulation.mesh_periods = 8;
-        c.simulation.output_periods = 4;
-        let spec = CaseSpec::new(&c, 550.0, c.operating.torque_n_m, c.shafts.bearing_spacing_mm);
-        run_batch(
-            &[spec],
-            &mut CpuBackend::new(),
-            &RunOptions {
-                history: true,
-                reference_newton,
-                ..Default::default()
-            },
-        )
-        .remove(0)
-    };
+    let c = builtin(BuiltinRig::PaperSpur).simulation;
+    let run = |reference_newton| history_550_with(c.max_newton_iterations, c.steps_per_mesh_period, reference_newton);
     let (reused, hr) = run(false);
     let (reference, hx) = run(true);
     assert_eq!(reused.status, "ok");

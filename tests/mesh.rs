@@ -8,8 +8,7 @@ use gearsweep::gear::analysis::analyse;
 use gearsweep::gear::iso6336::iso6336_stiffness;
 use gearsweep::gear::root_stress::RootSection;
 use gearsweep::gear::stiffness::{
-    cantilever_compliance, cantilever_compliance_n, cantilever_compliance_tabulated, foundation_compliance,
-    lundberg_compliance, Elastic,
+    cantilever_compliance, cantilever_compliance_tabulated, foundation_compliance, lundberg_compliance, Elastic,
 };
 use gearsweep::gear::{MeshModel, Vec12};
 
@@ -53,14 +52,14 @@ fn cantilever_terms_match_beam_closed_forms() {
     // 1.2 L/(G t), compression sin²β L/(E' t). Tolerance 1e-4 (trapezoid rule).
     let (t, l) = (0.008, 0.009);
     let ep = STEEL.e_plane_strain();
-    let (qb, qs, _) = cantilever_compliance(|y| (0.5 * t, y), 0.0, l, l, 0.0, STEEL);
+    let (qb, qs, _) = cantilever_compliance(|y| (0.5 * t, y), 0.0, l, l, 0.0, STEEL, 400);
     assert!(
         (qb / (4.0 * l.powi(3) / (ep * t.powi(3))) - 1.0).abs() < 1e-4,
         "bending {qb}"
     );
     assert!((qs / (1.2 * l / (STEEL.g() * t)) - 1.0).abs() < 1e-4, "shear {qs}");
     let beta = 0.4f64;
-    let (_, _, qn) = cantilever_compliance(|y| (0.5 * t, y), 0.0, l, l, beta, STEEL);
+    let (_, _, qn) = cantilever_compliance(|y| (0.5 * t, y), 0.0, l, l, beta, STEEL, 400);
     assert!(
         (qn / (beta.sin().powi(2) * l / (ep * t)) - 1.0).abs() < 1e-4,
         "compression {qn}"
@@ -80,7 +79,7 @@ fn cantilever_spread(rig: BuiltinRig, intervals: usize, points: usize) -> f64 {
             let beta = (p.rb / rc).min(1.0).acos() - p.psi(rc);
             let y_p = yc + xc * beta.tan();
             let (b0, s0, n0) = cantilever_compliance_tabulated(p, rc, (xc, yc), y_p, beta, STEEL);
-            let (b1, s1, n1) = cantilever_compliance_n(|r| p.xy(r), p.rf, rc, y_p, beta, STEEL, intervals);
+            let (b1, s1, n1) = cantilever_compliance(|r| p.xy(r), p.rf, rc, y_p, beta, STEEL, intervals);
             worst = worst.max(((b0 + s0 + n0) / (b1 + s1 + n1) - 1.0).abs());
         }
     }
@@ -108,8 +107,8 @@ fn tabulated_cantilever_converges_to_the_direct_quadrature() {
             let (xc, yc) = p.xy(rc);
             let beta = (p.rb / rc).min(1.0).acos() - p.psi(rc);
             let y_p = yc + xc * beta.tan();
-            let a = cantilever_compliance_n(|r| p.xy(r), p.rf, rc, y_p, beta, STEEL, 400);
-            let b = cantilever_compliance_n(|r| p.xy(r), p.rf, rc, y_p, beta, STEEL, 40_000);
+            let a = cantilever_compliance(|r| p.xy(r), p.rf, rc, y_p, beta, STEEL, 400);
+            let b = cantilever_compliance(|r| p.xy(r), p.rf, rc, y_p, beta, STEEL, 40_000);
             direct_400 = direct_400.max(((a.0 + a.1 + a.2) / (b.0 + b.1 + b.2) - 1.0).abs());
         }
         eprintln!("{rig:?}: tabulated vs 40 000 intervals {tabulated:.3e}, 400 intervals vs 40 000 {direct_400:.3e}");

@@ -27,9 +27,6 @@ use super::tooth::ToothProfile;
 
 /// Table points along the path of contact.
 const TABLE: usize = 161;
-/// Intervals of the direct quadrature ([`cantilever_compliance`]) from the root to the
-/// load radius.
-const QUAD: usize = 400;
 
 /// Elastic constants (Pa).
 #[derive(Debug, Clone, Copy)]
@@ -107,21 +104,10 @@ pub fn lundberg_compliance(el: Elastic, w: f64, length: f64, r_eq: f64) -> f64 {
 /// x and height y given by `section(t)` for t from `t0` (root) to `t1` (load point),
 /// loaded along a line at angle `beta_l` to the perpendicular of the centre line that
 /// meets the centre line at height `y_p` (Weber 1949; Cornell 1981 eqs. 3–5).
-/// Trapezoid rule over `QUAD` (400) intervals of t.
+/// Trapezoid rule over `intervals` equal intervals of t (the direct quadrature; the
+/// pair-stiffness table uses [`cantilever_compliance_tabulated`], and this for its
+/// convergence checks).
 pub fn cantilever_compliance(
-    section: impl Fn(f64) -> (f64, f64),
-    t0: f64,
-    t1: f64,
-    y_p: f64,
-    beta_l: f64,
-    el: Elastic,
-) -> (f64, f64, f64) {
-    cantilever_compliance_n(section, t0, t1, y_p, beta_l, el, QUAD)
-}
-
-/// [`cantilever_compliance`] over `intervals` equal intervals of t (the direct
-/// quadrature, for convergence checks of the tabulated one).
-pub fn cantilever_compliance_n(
     section: impl Fn(f64) -> (f64, f64),
     t0: f64,
     t1: f64,
