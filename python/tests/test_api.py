@@ -108,28 +108,36 @@ def test_case_failed_carries_the_reason(tiny):
 
 
 def test_run_releases_the_gil(tiny):
-    ticks = []
-    stop = threading.Event()
+    def ticks_during(mesh_periods):
+        ticks = []
+        stop = threading.Event()
 
-    def tick():
-        while not stop.is_set():
-            ticks.append(1)
-            stop.wait(0.005)
+        def tick():
+            while not stop.is_set():
+                ticks.append(1)
+                stop.wait(0.005)
 
-    t = threading.Thread(target=tick)
-    t.start()
-    start = time.perf_counter()
-    try:
-        # Long enough (≈ 0.1 s and more) that a free ticker makes many more than 5 ticks.
-        gs.run(tiny, speed_rad_s=300, backend="cpu", mesh_periods=64)
-    finally:
-        elapsed = time.perf_counter() - start
-        stop.set()
-        t.join()
-    # The test only discriminates when the case outlasts several tick periods.
-    assert elapsed > 0.05, f"case took {elapsed:.3f} s: too short to tell"
+        t = threading.Thread(target=tick)
+        t.start()
+        start = time.perf_counter()
+        try:
+            gs.run(tiny, speed_rad_s=300, backend="cpu", mesh_periods=mesh_periods)
+        finally:
+            elapsed = time.perf_counter() - start
+            stop.set()
+            t.join()
+        return len(ticks), elapsed
+
+    # The test discriminates only when the case outlasts many 5 ms tick periods: the
+    # case is lengthened until it takes 0.1 s (a free ticker then ticks ≈ 20 times).
+    periods = 64
+    n, elapsed = ticks_during(periods)
+    while elapsed < 0.1 and periods < 8192:
+        periods *= 4
+        n, elapsed = ticks_during(periods)
+    assert elapsed >= 0.1, f"{periods} mesh periods took {elapsed:.3f} s: too short to tell"
     # A held GIL would leave the ticker at one or two ticks for the whole case.
-    assert len(ticks) > 5, f"{len(ticks)} ticks in {elapsed:.3f} s"
+    assert n > 5, f"{n} ticks in {elapsed:.3f} s"
 
 
 def test_speed_sweep_equals_cli(tiny, tiny_file, tmp_path):

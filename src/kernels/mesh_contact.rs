@@ -184,8 +184,3 @@ pub fn mesh_contact(
         out[c] = o;
     }
 }
-
-// The host side (SI ⇄ f32 packing) lives next to the backend; these re-exports keep
-// the old paths compiling.
-#[doc(hidden)]
-pub use crate::backend::mesh_pack::{answer, pack, reference_state, STATE_QUANTUM};

@@ -17,9 +17,6 @@ pub mod error;
 pub mod mesh_contact;
 pub mod reynolds;
 
-/// The executor interface lives with the GPU executor; re-exported at its old path.
-#[doc(hidden)]
-pub use crate::gpu::KernelExecutor;
 pub use error::KernelError;
 
 /// WGSL source of the helpers shared by every kernel (`shaders/common.wgsl`).

@@ -489,8 +489,3 @@ fn reynolds_workgroup(
         flips,
     };
 }
-
-// The host side (SI ⇄ f32 packing) lives next to the backend; these re-exports keep
-// the old paths compiling.
-#[doc(hidden)]
-pub use crate::backend::reynolds_pack::{answer, prepare, slot_of, solution};
