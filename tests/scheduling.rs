@@ -7,6 +7,8 @@
 //! expected values: the lockstep run itself; tolerance: none (exact equality of the
 //! serialised results).
 
+mod common;
+
 use gearsweep::backend::{Backend, BearingAnswer, BearingQuery, CpuBackend, MeshAnswer, MeshQuery};
 use gearsweep::bearing::{Bearing, BearingError};
 use gearsweep::config::{builtin, BuiltinRig};
@@ -74,18 +76,7 @@ fn cases_run_alone_on_the_cpu_give_the_lockstep_numbers() {
     assert!(lockstep[3].0.halvings > 0, "the 4th case must halve steps");
     assert_eq!(lockstep[3].0.status, "ok");
     assert!(lockstep[4].0.status.starts_with("failed"), "{}", lockstep[4].0.status);
-    for (i, ((a, ha), (b, hb))) in lockstep.iter().zip(&alone).enumerate() {
-        // Serialised, so that NaN outputs compare as equal text and every field counts.
-        assert_eq!(
-            serde_json::to_string(a).unwrap(),
-            serde_json::to_string(b).unwrap(),
-            "record of case {i} ({} rad/s)",
-            a.speed_rad_s
-        );
-        assert_eq!(
-            serde_json::to_string(ha).unwrap(),
-            serde_json::to_string(hb).unwrap(),
-            "history of case {i}"
-        );
+    for (i, (a, b)) in lockstep.iter().zip(&alone).enumerate() {
+        common::assert_same_run(a, b, &format!("case {i} ({} rad/s)", a.0.speed_rad_s));
     }
 }

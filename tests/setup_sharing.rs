@@ -7,6 +7,8 @@
 //! tolerance: none (exact equality). Its own test binary, since sharing is a
 //! process-wide switch.
 
+mod common;
+
 use gearsweep::backend::CpuBackend;
 use gearsweep::config::{builtin, BuiltinRig};
 use gearsweep::dynamics::{condensation, run_batch, shared_setup, CaseResult, CaseSpec, HistoryRow, RunOptions};
@@ -55,20 +57,8 @@ fn shared_setup_gives_identical_records() {
     assert_eq!(shared_setup::mesh_at_datum().len(), 2);
     let warm = sweep();
     for (name, shared) in [("cold caches", &cold), ("full caches", &warm)] {
-        for ((a, ha), (b, hb)) in unshared.iter().zip(shared.iter()) {
-            // Serialised, so that NaN outputs compare as equal text and every field counts.
-            assert_eq!(
-                serde_json::to_string(a).unwrap(),
-                serde_json::to_string(b).unwrap(),
-                "{name}: record at {} rad/s",
-                a.speed_rad_s
-            );
-            assert_eq!(
-                serde_json::to_string(ha).unwrap(),
-                serde_json::to_string(hb).unwrap(),
-                "{name}: history at {} rad/s",
-                a.speed_rad_s
-            );
+        for (a, b) in unshared.iter().zip(shared.iter()) {
+            common::assert_same_run(a, b, &format!("{name}, {} rad/s", a.0.speed_rad_s));
         }
     }
 }

@@ -41,3 +41,18 @@ pub fn speed_sweep(
     args.extend_from_slice(extra);
     gearsweep(&args)
 }
+
+/// Asserts two dynamic runs equal in every field of the record and the history,
+/// serialised (so that NaN outputs compare as equal text); `what` names the pair.
+#[allow(dead_code)] // not every test binary that includes this module uses it
+pub fn assert_same_run(
+    a: &(gearsweep::dynamics::CaseResult, Vec<gearsweep::dynamics::HistoryRow>),
+    b: &(gearsweep::dynamics::CaseResult, Vec<gearsweep::dynamics::HistoryRow>),
+    what: &str,
+) {
+    fn json<T: serde::Serialize>(v: &T) -> String {
+        serde_json::to_string(v).unwrap()
+    }
+    assert_eq!(json(&a.0), json(&b.0), "record of {what}");
+    assert_eq!(json(&a.1), json(&b.1), "history of {what}");
+}
