@@ -59,13 +59,7 @@ const SEALED: &[(&str, &[&str])] = &[
 
 /// Upward imports still open, each (file, layer named, reason): the test fails on any
 /// other, and on one of these that is gone (so that the list only shrinks).
-const OPEN_BREACHES: &[(&str, &str, &str)] = &[
-    (
-        "src/config/validate.rs",
-        "physics",
-        "RigConfig::validate checks the geometric feasibility (undercut, pointed teeth, interference, contact ratio) by building gear::GearPairGeometry, in the middle of its ordered rules; moving it up changes which error a config with two faults reports (issue 25, open)",
-    ),
-];
+const OPEN_BREACHES: &[(&str, &str, &str)] = &[];
 
 /// Import cycles between files that are accepted, each with its reason. Empty: every
 /// cycle is a defect.

@@ -1,5 +1,6 @@
 //! Rig configuration: serde types (every key carries its unit in its name),
-//! loading with key paths in errors, and physical validation.
+//! loading with key paths in errors, physical validation, and the involute pair
+//! geometry (ISO 21771) that the validation and the mesh physics share.
 //!
 //! A config describes one single-stage rig: the gear pair, the two shafts,
 //! the four journal bearings, the lubricant, the operating point and the
@@ -9,6 +10,7 @@
 mod bearings;
 mod error;
 mod gear_pair;
+pub mod involute;
 mod load;
 pub mod plausibility;
 mod shafts;

@@ -1,7 +1,7 @@
 //! Physical validation of a parsed config. Every rule names its key, the value and the limit.
 
+use super::involute::GearPairGeometry;
 use super::{ConfigError, GearConfig, JournalBearingConfig, LinearSupport, RigConfig, ShaftConfig, Support};
-use crate::gear::GearPairGeometry;
 
 type R = Result<(), ConfigError>;
 

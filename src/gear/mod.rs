@@ -5,7 +5,8 @@
 
 pub mod analysis;
 pub mod contact_set;
-pub mod geometry;
+/// The pair's ISO 21771 geometry, computed in the config layer (its validation needs it).
+pub use crate::config::involute as geometry;
 pub mod iso6336;
 pub mod mesh;
 pub mod report;

@@ -1,5 +1,10 @@
 //! Cylindrical gear pair geometry after ISO 21771:2007 (formerly DIN 3960).
 //!
+//! It lives in the config layer because it is what the config's numbers mean as
+//! involute teeth: [`RigConfig::validate`](super::RigConfig::validate) refuses a pair
+//! that does not make teeth (undercut, pointed, interfering, ε_α < 1) by computing it,
+//! and the mesh physics (`crate::gear`, which re-exports it as `gear::geometry`) builds on it.
+//!
 //! All quantities are SI (metres, radians) unless a name says otherwise.
 //! Sources of the formulas: ISO 21771:2007 §4–5 (reference, base, tip, root
 //! diameters; transverse quantities from the normal ones), §5.2 (operating
