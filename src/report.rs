@@ -21,6 +21,54 @@ use crate::sweep::summary::Summary;
 use crate::sweep::SweepError;
 use serde_json::Value;
 use std::path::{Path, PathBuf};
+use thiserror::Error;
+
+/// Why a result directory's page cannot be made: the sweep layer's reading of a sweep
+/// directory, the optimisation's of its own, or the page's own files.
+#[derive(Debug, Error)]
+pub enum ReportError {
+    /// A sweep directory's manifest or results (as the sweep layer reads them).
+    #[error(transparent)]
+    Sweep(#[from] SweepError),
+    /// An optimisation directory (as the optimisation reads it back).
+    #[error(transparent)]
+    Optimize(#[from] crate::optimize::OptimizeError),
+    /// A file could not be read or written.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: String,
+        /// Underlying I/O error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// The directory is none of gearsweep's, or one of its files is damaged.
+    #[error("{dir}: {problem}")]
+    Directory {
+        /// The directory.
+        dir: String,
+        /// What is wrong.
+        problem: String,
+    },
+}
+
+impl ReportError {
+    /// The error of reading or writing file `path`.
+    fn io(path: &Path, source: std::io::Error) -> Self {
+        ReportError::Io {
+            path: path.display().to_string(),
+            source,
+        }
+    }
+
+    /// A problem with directory `dir`.
+    fn dir(dir: &Path, problem: impl Into<String>) -> Self {
+        ReportError::Directory {
+            dir: dir.display().to_string(),
+            problem: problem.into(),
+        }
+    }
+}
 
 /// The kinds of result directory a report can be made of.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -37,7 +85,7 @@ pub enum Source {
 
 impl Source {
     /// The kind of `dir`, from the files it holds.
-    pub fn detect(dir: &Path) -> Result<Source, SweepError> {
+    pub fn detect(dir: &Path) -> Result<Source, ReportError> {
         // An optimisation directory also holds candidates.jsonl and report.json: its
         // manifest's kind decides first.
         if crate::optimize::report::is_optimization_dir(dir) {
@@ -49,7 +97,7 @@ impl Source {
         } else if dir.join(RESULTS).is_file() && dir.join("backend.json").is_file() {
             Ok(Source::SpeedSweep)
         } else {
-            Err(SweepError::dir(
+            Err(ReportError::dir(
                 dir,
                 "is not a sweep or speed-sweep directory (no manifest.json, nor results.jsonl with backend.json)",
             ))
@@ -87,16 +135,16 @@ fn unix_date(s: u64) -> String {
 }
 
 /// Reads a result directory into a [`Report`].
-pub fn read(dir: &Path) -> Result<Report, SweepError> {
+pub fn read(dir: &Path) -> Result<Report, ReportError> {
     match Source::detect(dir)? {
         Source::Sweep => read_sweep(dir),
         Source::SpeedSweep => read_speed_sweep(dir),
         Source::Calibration => read_calibration(dir),
-        Source::Optimization => crate::optimize::report::page(dir),
+        Source::Optimization => Ok(crate::optimize::report::page(dir)?),
     }
 }
 
-fn read_sweep(dir: &Path) -> Result<Report, SweepError> {
+fn read_sweep(dir: &Path) -> Result<Report, ReportError> {
     let (m, lines) = load_lines(dir)?;
     let sweep = m.sweep(dir)?;
     let summary = m.summary.clone().unwrap_or_else(|| Summary::of_records(&lines));
@@ -160,9 +208,9 @@ fn read_sweep(dir: &Path) -> Result<Report, SweepError> {
     })
 }
 
-fn read_speed_sweep(dir: &Path) -> Result<Report, SweepError> {
+fn read_speed_sweep(dir: &Path) -> Result<Report, ReportError> {
     let path = dir.join(RESULTS);
-    let text = std::fs::read_to_string(&path).map_err(|e| SweepError::io(&path, e))?;
+    let text = std::fs::read_to_string(&path).map_err(|e| ReportError::io(&path, e))?;
     let backend: Value = std::fs::read_to_string(dir.join("backend.json"))
         .ok()
         .and_then(|t| serde_json::from_str(&t).ok())
@@ -171,7 +219,7 @@ fn read_speed_sweep(dir: &Path) -> Result<Report, SweepError> {
     let mut rows = Vec::new();
     for (k, line) in text.lines().filter(|l| !l.trim().is_empty()).enumerate() {
         let r: Value =
-            serde_json::from_str(line).map_err(|e| SweepError::dir(dir, format!("{RESULTS} line {}: {e}", k + 1)))?;
+            serde_json::from_str(line).map_err(|e| ReportError::dir(dir, format!("{RESULTS} line {}: {e}", k + 1)))?;
         let dc: Vec<f64> = r["dynamic_coefficient"]
             .as_array()
             .map(|a| a.iter().map(num).collect())
@@ -234,10 +282,10 @@ fn read_speed_sweep(dir: &Path) -> Result<Report, SweepError> {
 }
 
 /// A JSON file of `dir`, parsed.
-fn json_file(dir: &Path, name: &str) -> Result<Value, SweepError> {
+fn json_file(dir: &Path, name: &str) -> Result<Value, ReportError> {
     let path = dir.join(name);
-    let text = std::fs::read_to_string(&path).map_err(|e| SweepError::io(&path, e))?;
-    serde_json::from_str(&text).map_err(|e| SweepError::dir(dir, format!("{name}: {e}")))
+    let text = std::fs::read_to_string(&path).map_err(|e| ReportError::io(&path, e))?;
+    serde_json::from_str(&text).map_err(|e| ReportError::dir(dir, format!("{name}: {e}")))
 }
 
 /// A number as the calibration's report writes it (`null`, a number, or "inf").
@@ -263,7 +311,7 @@ fn short(v: &Value) -> String {
 /// A calibration directory: the manifest's spec, the answer and its misfit per target
 /// (`report.json`), the convergence and run-up figures, and every evaluated candidate
 /// of `candidates.jsonl` (stage, generation, parameter values, misfit) as the table.
-fn read_calibration(dir: &Path) -> Result<Report, SweepError> {
+fn read_calibration(dir: &Path) -> Result<Report, ReportError> {
     let m = json_file(dir, MANIFEST)?;
     let rep = json_file(dir, "report.json")?;
     let spec = &m["spec"];
@@ -353,7 +401,7 @@ fn read_calibration(dir: &Path) -> Result<Report, SweepError> {
         ));
     }
     let path = dir.join("candidates.jsonl");
-    let text = std::fs::read_to_string(&path).map_err(|e| SweepError::io(&path, e))?;
+    let text = std::fs::read_to_string(&path).map_err(|e| ReportError::io(&path, e))?;
     let mut rows = Vec::new();
     for (k, line) in text.lines().filter(|l| !l.trim().is_empty()).enumerate() {
         let Ok(c) = serde_json::from_str::<Value>(line) else {
@@ -404,9 +452,9 @@ fn read_calibration(dir: &Path) -> Result<Report, SweepError> {
 }
 
 /// Writes the report of `dir` to `out` (default `dir/report.html`); returns the path.
-pub fn write(dir: &Path, out: Option<&Path>) -> Result<PathBuf, SweepError> {
+pub fn write(dir: &Path, out: Option<&Path>) -> Result<PathBuf, ReportError> {
     let r = read(dir)?;
     let path = out.map_or_else(|| dir.join("report.html"), Path::to_path_buf);
-    std::fs::write(&path, html(&r)).map_err(|e| SweepError::io(&path, e))?;
+    std::fs::write(&path, html(&r)).map_err(|e| ReportError::io(&path, e))?;
     Ok(path)
 }

@@ -72,6 +72,22 @@ fn sweep_error(e: &SweepError) -> PyErr {
     Python::attach(|py| py_error(py, "ConfigError", (e.to_string(), Some(key), value, Some(rule))))
 }
 
+/// A calibration's error: its spec and runs as [`sweep_error`] says them, the rest as `GearsweepError`.
+fn calibrate_error(e: &gearsweep::calibrate::CalibrateError) -> PyErr {
+    match e {
+        gearsweep::calibrate::CalibrateError::Sweep(s) => sweep_error(s),
+        other => other_error(other),
+    }
+}
+
+/// An optimisation's error: its spec and runs as [`sweep_error`] says them, the rest as `GearsweepError`.
+fn optimize_error(e: &gearsweep::optimize::OptimizeError) -> PyErr {
+    match e {
+        gearsweep::optimize::OptimizeError::Sweep(s) => sweep_error(s),
+        other => other_error(other),
+    }
+}
+
 /// The library's error enum: config problems as `ConfigError`, the rest as `GearsweepError`.
 fn lib_error(e: &gearsweep::Error) -> PyErr {
     match e {
@@ -400,7 +416,7 @@ fn calibrate(
 ) -> PyResult<(String, String)> {
     use gearsweep::calibrate::{self as cal_mod, CalibrateOptions, Calibration};
     let choice = backend_choice(backend)?;
-    let cal = Calibration::load(&spec).map_err(|e| sweep_error(&e))?;
+    let cal = Calibration::load(&spec).map_err(|e| calibrate_error(&e))?;
     let dir = out.unwrap_or_else(|| cal_mod::default_dir(&cal));
     let opts = CalibrateOptions {
         dir: dir.clone(),
@@ -419,7 +435,7 @@ fn calibrate(
             };
             cal_mod::run(&cal, &opts, &mut Progress::new(mode))
         })
-        .map_err(|e| sweep_error(&e))?;
+        .map_err(|e| calibrate_error(&e))?;
     Ok((to_json(&r)?, dir.display().to_string()))
 }
 
@@ -440,7 +456,7 @@ fn optimize(
 ) -> PyResult<(String, String)> {
     use gearsweep::optimize::{self as opt_mod, Optimization, OptimizeOptions};
     let choice = backend_choice(backend)?;
-    let opt = Optimization::load(&spec).map_err(|e| sweep_error(&e))?;
+    let opt = Optimization::load(&spec).map_err(|e| optimize_error(&e))?;
     let dir = out.unwrap_or_else(|| opt_mod::default_dir(&opt));
     let opts = OptimizeOptions {
         dir: dir.clone(),
@@ -459,7 +475,7 @@ fn optimize(
             };
             opt_mod::run(&opt, &opts, &mut Progress::new(mode))
         })
-        .map_err(|e| sweep_error(&e))?;
+        .map_err(|e| optimize_error(&e))?;
     Ok((to_json(&r)?, dir.display().to_string()))
 }
 

@@ -11,15 +11,18 @@
 //! `convergence.png/svg` and `runups.png/svg` (simulated run-ups of the answer with
 //! the measured targets).
 
+pub mod error;
 pub mod evaluate;
 pub mod report;
 pub mod spec;
 
+pub use error::CalibrateError;
+
 pub use spec::{Calibration, CalibrationSpec};
 
 use crate::search::{CandidateLog, DifferentialEvolution, Evaluation, LoggedCandidate, Optimiser};
+use crate::sweep::make_backend;
 use crate::sweep::progress::Progress;
-use crate::sweep::{make_backend, SweepError};
 use evaluate::{dynamic_generation, dynamic_outcome, modal_generation, RunUp, TargetOutcome};
 use serde::{Deserialize, Serialize};
 use serde_json::{json, Value};
@@ -200,7 +203,7 @@ fn generation(
     backend: &mut Box<dyn Backend>,
     backend_name: &mut String,
     answer_runs: bool,
-) -> Result<(Vec<Scored>, Ran), SweepError> {
+) -> Result<(Vec<Scored>, Ran), CalibrateError> {
     let mut out: Vec<Option<Scored>> = vec![None; units.len()];
     let mut todo = Vec::new();
     for (i, u) in units.iter().enumerate() {
@@ -258,7 +261,7 @@ pub fn run(
     cal: &Calibration,
     opts: &CalibrateOptions,
     progress: &mut Progress,
-) -> Result<CalibrationResult, SweepError> {
+) -> Result<CalibrationResult, CalibrateError> {
     let t0 = std::time::Instant::now();
     let dir = &opts.dir;
     let manifest = CalibrationManifest {
@@ -361,7 +364,9 @@ pub fn run(
             convergence.push(("dynamic".into(), g, de.best().map_or(f64::NAN, |b| b.1.objectives[0])));
         }
     }
-    let mut best = best.ok_or_else(|| SweepError::dir(dir, "no candidate was evaluated"))?;
+    let mut best = best.ok_or_else(|| CalibrateError::NothingEvaluated {
+        dir: dir.display().to_string(),
+    })?;
     // The answer's run-ups (for the figures) and the identifiability Jacobian: one batch.
     let h = s.jacobian_step;
     let pts = jacobian_points(&best.unit, h, any_dynamic);
@@ -475,7 +480,7 @@ fn report_nulls(sc: &[Scored], stage: &str, g: usize, progress: &mut Progress) {
 
 /// The calibrated config: the base (without the spec's `set`, which are run settings)
 /// with the identified values and a `calibration` provenance block.
-pub fn calibrated_config(cal: &Calibration, r: &CalibrationResult, spec_name: &str) -> Result<Value, SweepError> {
+pub fn calibrated_config(cal: &Calibration, r: &CalibrationResult, spec_name: &str) -> Result<Value, CalibrateError> {
     let base_cfg = crate::sweep::spec::resolve_base(&cal.spec.base, &cal.dir)?;
     let mut v = serde_json::to_value(&base_cfg).expect("configs serialise");
     for ((path, _), &x) in cal.space.variables.iter().zip(&r.best.values) {

@@ -2,10 +2,10 @@
 //! weighted residuals), `report.json`, `report.md`, `calibrated.json` and the figures.
 
 use super::spec::{speeds_of, Calibration, TargetKind};
+use super::CalibrateError;
 use super::{CalibrationResult, Scored, IDENTIFIABLE_SENSITIVITY};
 use crate::plot::{diamond, write_figure, Panel, Series};
 use crate::sweep::cases::number;
-use crate::sweep::SweepError;
 use serde::Serialize;
 use serde_json::json;
 use std::fmt::Write as _;
@@ -97,11 +97,11 @@ fn fmt(x: f64) -> String {
 }
 
 /// Writes `calibrated.json`, `report.json`, `report.md` and (with `figures`) the figures.
-pub fn write(cal: &Calibration, r: &CalibrationResult, dir: &Path, figures: bool) -> Result<(), SweepError> {
+pub fn write(cal: &Calibration, r: &CalibrationResult, dir: &Path, figures: bool) -> Result<(), CalibrateError> {
     let cfg = super::calibrated_config(cal, r, &cal.spec.name)?;
     let p = dir.join("calibrated.json");
     std::fs::write(&p, serde_json::to_string_pretty(&cfg).expect("serialise") + "\n")
-        .map_err(|e| SweepError::io(&p, e))?;
+        .map_err(|e| CalibrateError::io(&p, e))?;
     let rep = json!({
         "name": cal.spec.name,
         "spec_hash": cal.hash,
@@ -122,7 +122,7 @@ pub fn write(cal: &Calibration, r: &CalibrationResult, dir: &Path, figures: bool
     });
     let p = dir.join("report.json");
     std::fs::write(&p, serde_json::to_string_pretty(&rep).expect("serialise") + "\n")
-        .map_err(|e| SweepError::io(&p, e))?;
+        .map_err(|e| CalibrateError::io(&p, e))?;
     let mut md = String::new();
     let _ = writeln!(md, "# Calibration `{}`\n\n{}\n", cal.spec.name, cal.spec.description);
     let _ = writeln!(
@@ -178,9 +178,12 @@ pub fn write(cal: &Calibration, r: &CalibrationResult, dir: &Path, figures: bool
         "\nFigures: `convergence.png`, `runups.png` (simulated run-ups of the answer, ◇ = measured targets)."
     );
     let p = dir.join("report.md");
-    std::fs::write(&p, md).map_err(|e| SweepError::io(&p, e))?;
+    std::fs::write(&p, md).map_err(|e| CalibrateError::io(&p, e))?;
     if figures {
-        figures_of(cal, r, dir).map_err(|m| SweepError::dir(dir, format!("figure: {m}")))?;
+        figures_of(cal, r, dir).map_err(|message| CalibrateError::Figure {
+            dir: dir.display().to_string(),
+            message,
+        })?;
     }
     Ok(())
 }

@@ -6,6 +6,7 @@ mod target;
 
 use self::target::check_target;
 pub use self::target::{Compare, MeasuredCurve, Target, TargetKind};
+use super::CalibrateError;
 use crate::config::RigConfig;
 use crate::search::{DeSettings, Space, Variable};
 pub use crate::sweep::spec::search_spec::speeds_of;
@@ -188,20 +189,20 @@ fn invalid(key: impl Into<String>, value: impl std::fmt::Display, rule: impl Int
 
 impl Calibration {
     /// Reads and checks a spec file.
-    pub fn load(path: &Path) -> Result<Calibration, SweepError> {
+    pub fn load(path: &Path) -> Result<Calibration, CalibrateError> {
         let (text, dir) = read_spec(path)?;
         Calibration::from_json_str(&text, dir)
     }
 
     /// Parses and checks a spec (`dir`: its folder, for relative paths).
-    pub fn from_json_str(text: &str, dir: &Path) -> Result<Calibration, SweepError> {
+    pub fn from_json_str(text: &str, dir: &Path) -> Result<Calibration, CalibrateError> {
         let spec = parse_json(text).map_err(|e| e.in_spec(SpecKind::Calibration))?;
         Calibration::from_spec(spec, dir)
     }
 
     /// Checks a parsed spec; its errors name the calibration spec.
-    pub fn from_spec(spec: CalibrationSpec, dir: &Path) -> Result<Calibration, SweepError> {
-        Calibration::checked(spec, dir).map_err(|e| e.in_spec(SpecKind::Calibration))
+    pub fn from_spec(spec: CalibrationSpec, dir: &Path) -> Result<Calibration, CalibrateError> {
+        Ok(Calibration::checked(spec, dir).map_err(|e| e.in_spec(SpecKind::Calibration))?)
     }
 
     /// Checks a parsed spec (the errors as the shared readers say them).

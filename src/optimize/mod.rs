@@ -12,9 +12,12 @@
 //! `pareto.json` (two), `report.json`, `report.md` and the figures `convergence`,
 //! `pareto` (two objectives) and `curve` (baseline against optimum).
 
+pub mod error;
 pub mod evaluate;
 pub mod report;
 pub mod spec;
+
+pub use error::OptimizeError;
 
 pub use evaluate::{Evaluator, Outcome, RigEvaluator};
 pub use spec::{Optimization, OptimizeSpec};
@@ -24,7 +27,6 @@ use crate::search::{
     CandidateLog, DeSettings, DifferentialEvolution, Evaluation, LoggedCandidate, Nsga2, Nsga2Settings, Optimiser,
 };
 use crate::sweep::progress::Progress;
-use crate::sweep::SweepError;
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 use spec::{measure_name, Limit};
@@ -276,7 +278,7 @@ fn generation(
     units: &[Vec<f64>],
     values: &[Vec<f64>],
     configs: Vec<Result<Value, String>>,
-) -> Result<Vec<Candidate>, SweepError> {
+) -> Result<Vec<Candidate>, OptimizeError> {
     let mut out: Vec<Option<Candidate>> = vec![None; units.len()];
     let mut todo = Vec::new();
     for (i, u) in units.iter().enumerate() {
@@ -314,7 +316,7 @@ pub fn run(
     opt: &Optimization,
     opts: &OptimizeOptions,
     progress: &mut Progress,
-) -> Result<OptimizationResult, SweepError> {
+) -> Result<OptimizationResult, OptimizeError> {
     let faults = crate::sweep::faults::Faults::from_env();
     let backend = match (opts.backend, faults.lossy_backend()) {
         (crate::backend::BackendChoice::Gpu | crate::backend::BackendChoice::Auto, Some(b)) => b,
@@ -330,7 +332,7 @@ pub fn run_with(
     opts: &OptimizeOptions,
     evaluator: &mut dyn Evaluator,
     progress: &mut Progress,
-) -> Result<OptimizationResult, SweepError> {
+) -> Result<OptimizationResult, OptimizeError> {
     let t0 = std::time::Instant::now();
     let dir = &opts.dir;
     let manifest = OptimizationManifest {
@@ -463,7 +465,7 @@ fn baseline_candidate(
     opt: &Optimization,
     log: &mut CandidateLog,
     evaluator: &mut dyn Evaluator,
-) -> Result<Candidate, SweepError> {
+) -> Result<Candidate, OptimizeError> {
     let bvals = baseline_values(opt);
     let bunit: Vec<f64> = opt
         .space
@@ -527,7 +529,7 @@ pub fn default_dir(opt: &Optimization) -> PathBuf {
 
 /// The config of a candidate for `best.json` / `pareto.json`: the base as given
 /// (without the spec's `set`, which are run settings) with the candidate's values.
-pub fn design_config(opt: &Optimization, c: &Candidate) -> Result<Value, SweepError> {
+pub fn design_config(opt: &Optimization, c: &Candidate) -> Result<Value, OptimizeError> {
     let base_cfg = crate::sweep::spec::resolve_base(&opt.spec.base, &opt.dir)?;
     let mut v = serde_json::to_value(&base_cfg).expect("configs serialise");
     for (i, (dv, val)) in opt.spec.variables.iter().zip(&c.values).enumerate() {

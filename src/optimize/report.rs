@@ -6,16 +6,16 @@
 
 use super::evaluate::{outputs_of, PointOutputs};
 use super::spec::{apply_value, Optimization, Output};
+use super::OptimizeError;
 use super::{constraint_names, design_config, objective_names, Candidate, OptimizationResult};
 use crate::plot::{diamond, write_figure, Panel, Series};
 use crate::sweep::cases::number;
-use crate::sweep::SweepError;
 use serde_json::{json, Value};
 use std::fmt::Write as _;
 use std::path::Path;
 
-fn write(path: &Path, text: &str) -> Result<(), SweepError> {
-    std::fs::write(path, text).map_err(|e| SweepError::io(path, e))
+fn write(path: &Path, text: &str) -> Result<(), OptimizeError> {
+    std::fs::write(path, text).map_err(|e| OptimizeError::io(path, e))
 }
 
 fn nums(x: &[f64]) -> Vec<Value> {
@@ -41,7 +41,7 @@ fn summary(opt: &Optimization, c: &Candidate) -> Value {
 }
 
 /// Writes every output file of a finished (or stopped) optimisation.
-pub fn write_all(opt: &Optimization, r: &OptimizationResult, dir: &Path, figures: bool) -> Result<(), SweepError> {
+pub fn write_all(opt: &Optimization, r: &OptimizationResult, dir: &Path, figures: bool) -> Result<(), OptimizeError> {
     let two = opt.spec.objectives.len() > 1;
     let onames = objective_names(opt);
     if !two {
@@ -105,7 +105,10 @@ pub fn write_all(opt: &Optimization, r: &OptimizationResult, dir: &Path, figures
     )?;
     write(&dir.join("report.md"), &markdown(opt, r))?;
     if figures {
-        write_figures(opt, r, dir).map_err(|m| SweepError::dir(dir, format!("figures: {m}")))?;
+        write_figures(opt, r, dir).map_err(|message| OptimizeError::Figure {
+            dir: dir.display().to_string(),
+            message,
+        })?;
     }
     Ok(())
 }
@@ -369,14 +372,16 @@ pub fn is_optimization_dir(dir: &Path) -> bool {
 /// The `gearsweep report` page of an optimisation folder: the spec, the stop reason and
 /// counts (report.json), the figures, and one table row per candidate of
 /// candidates.jsonl (variables; objectives and constraint values; status and reason).
-pub fn page(dir: &Path) -> Result<crate::page::Report, SweepError> {
+pub fn page(dir: &Path) -> Result<crate::page::Report, OptimizeError> {
     use crate::page::{Report, Row};
     let mpath = dir.join("manifest.json");
-    let text = std::fs::read_to_string(&mpath).map_err(|e| SweepError::io(&mpath, e))?;
-    let m: super::OptimizationManifest =
-        serde_json::from_str(&text).map_err(|e| SweepError::dir(dir, format!("manifest.json unreadable: {e}")))?;
+    let text = std::fs::read_to_string(&mpath).map_err(|e| OptimizeError::io(&mpath, e))?;
+    let m: super::OptimizationManifest = serde_json::from_str(&text).map_err(|e| OptimizeError::Directory {
+        dir: dir.display().to_string(),
+        problem: format!("manifest.json unreadable: {e}"),
+    })?;
     let log = dir.join("candidates.jsonl");
-    let text = std::fs::read_to_string(&log).map_err(|e| SweepError::io(&log, e))?;
+    let text = std::fs::read_to_string(&log).map_err(|e| OptimizeError::io(&log, e))?;
     let mut rows = Vec::new();
     let (mut feasible, mut infeasible, mut failed) = (0, 0, 0);
     for line in text.lines() {

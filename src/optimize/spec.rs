@@ -7,6 +7,7 @@ mod measure;
 
 use self::measure::check_measure;
 pub use self::measure::{measure_name, reduce, BaselineWord, Constraint, Limit, Measure, Objective, Output, Reduce};
+use super::OptimizeError;
 use crate::config::RigConfig;
 use crate::search::{Space, Variable};
 use crate::sweep::cases::config_from_value;
@@ -199,13 +200,13 @@ fn invalid(key: impl Into<String>, value: impl std::fmt::Display, rule: impl Int
 
 impl Optimization {
     /// Reads and checks a spec file.
-    pub fn load(path: &Path) -> Result<Optimization, SweepError> {
+    pub fn load(path: &Path) -> Result<Optimization, OptimizeError> {
         let (text, dir) = read_spec(path)?;
         Optimization::from_json_str(&text, dir)
     }
 
     /// Parses and checks a spec (`dir`: its folder, for relative paths).
-    pub fn from_json_str(text: &str, dir: &Path) -> Result<Optimization, SweepError> {
+    pub fn from_json_str(text: &str, dir: &Path) -> Result<Optimization, OptimizeError> {
         let spec = parse_json(text).map_err(|e| e.in_spec(SpecKind::Optimisation))?;
         Optimization::from_spec(spec, dir)
     }
@@ -221,7 +222,7 @@ impl Optimization {
     }
 
     /// A candidate's config JSON: the base (`set` applied) with the variables' values.
-    pub fn candidate_value(&self, x: &[f64]) -> Result<Value, SweepError> {
+    pub fn candidate_value(&self, x: &[f64]) -> Result<Value, OptimizeError> {
         let mut v = self.base.clone();
         for (i, (dv, &xi)) in self.spec.variables.iter().zip(x).enumerate() {
             let val = self.value_of(i, xi);
@@ -254,8 +255,8 @@ impl Optimization {
     }
 
     /// Checks a parsed spec; its errors name the optimisation spec.
-    pub fn from_spec(spec: OptimizeSpec, dir: &Path) -> Result<Optimization, SweepError> {
-        Optimization::checked(spec, dir).map_err(|e| e.in_spec(SpecKind::Optimisation))
+    pub fn from_spec(spec: OptimizeSpec, dir: &Path) -> Result<Optimization, OptimizeError> {
+        Ok(Optimization::checked(spec, dir).map_err(|e| e.in_spec(SpecKind::Optimisation))?)
     }
 
     /// Checks a parsed spec (the errors as the shared readers say them).
