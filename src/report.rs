@@ -33,40 +33,21 @@ pub enum ReportError {
     /// An optimisation directory (as the optimisation reads it back).
     #[error(transparent)]
     Optimize(#[from] crate::optimize::OptimizeError),
-    /// A file could not be read or written.
-    #[error("{path}: {source}")]
-    Io {
-        /// The file.
-        path: String,
-        /// Underlying I/O error.
-        #[source]
-        source: std::io::Error,
-    },
-    /// The directory is none of gearsweep's, or one of its files is damaged.
-    #[error("{dir}: {problem}")]
-    Directory {
-        /// The directory.
-        dir: String,
-        /// What is wrong.
-        problem: String,
-    },
+    /// A file of the directory could not be read or written, or the directory is none
+    /// of gearsweep's, or one of its files is damaged.
+    #[error(transparent)]
+    Dir(#[from] crate::result_dir::DirError),
 }
 
 impl ReportError {
     /// The error of reading or writing file `path`.
     fn io(path: &Path, source: std::io::Error) -> Self {
-        ReportError::Io {
-            path: path.display().to_string(),
-            source,
-        }
+        ReportError::Dir(crate::result_dir::DirError::io(path, source))
     }
 
     /// A problem with directory `dir`.
     fn dir(dir: &Path, problem: impl Into<String>) -> Self {
-        ReportError::Directory {
-            dir: dir.display().to_string(),
-            problem: problem.into(),
-        }
+        ReportError::Dir(crate::result_dir::DirError::dir(dir, problem))
     }
 }
 

@@ -7,7 +7,7 @@
 mod common;
 
 use gearsweep::calibrate::evaluate::TargetOutcome;
-use gearsweep::calibrate::Scored;
+use gearsweep::calibrate::Candidate;
 use gearsweep::optimize::ConstraintOutcome;
 use gearsweep::search::{CandidateLog, Evaluation, LoggedCandidate};
 use serde_json::{json, Value};
@@ -80,7 +80,7 @@ fn target_outcome_nan() -> TargetOutcome {
 fn a_failed_candidate_reads_back_from_its_json_as_failed() {
     // Item 1: before the one NaN/∞ convention, `misfit: null` (∞) and `simulated: [null]`
     // (NaN) did not deserialise, so the candidate ran again on every resume.
-    let failed = Scored {
+    let failed = Candidate {
         unit: vec![0.5],
         values: vec![1e6],
         misfit: f64::INFINITY,
@@ -93,7 +93,7 @@ fn a_failed_candidate_reads_back_from_its_json_as_failed() {
         v["misfit"].is_null() && v["targets"][0]["simulated"][0].is_null(),
         "{v}"
     );
-    let back: Scored = serde_json::from_value(v).expect("a failed candidate reads back");
+    let back: Candidate = serde_json::from_value(v).expect("a failed candidate reads back");
     assert_eq!(back.misfit, f64::INFINITY);
     assert!(back.targets[0].simulated[0].is_nan());
     // The optimisation's constraint: an unreadable value is an infinite violation.

@@ -1,6 +1,6 @@
 //! `gearsweep optimize`: the search finds known optima (an analytic objective through the
 //! evaluator hook; the paper spur rig's quasi-static TE against the single-pair mesh
-//! deflection), a two-objective Pareto front, the optimiser against a brute-force grid
+//! deflection), a two-objective Pareto front, the optimizer against a brute-force grid
 //! that ships as a sweep spec, kill-and-resume, failed candidates, bad input.
 
 mod common;
@@ -8,7 +8,7 @@ mod common;
 mod sweepdir;
 
 use gearsweep::gear::quasi_static_analysis;
-use gearsweep::optimize::evaluate::{Evaluator, Outcome};
+use gearsweep::optimize::evaluate::{Evaluator, Measured};
 use gearsweep::optimize::{self, Optimization, OptimizationResult, OptimizeOptions};
 use gearsweep::sweep::progress::{Progress, ProgressMode};
 use gearsweep::sweep::{BackendChoice, Sweep};
@@ -40,10 +40,10 @@ fn run(o: &Optimization, dir: &Path, resume: bool) -> OptimizationResult {
 struct Analytic(fn(&[f64]) -> Vec<f64>);
 
 impl Evaluator for Analytic {
-    fn evaluate(&mut self, _: &Optimization, _: &[Result<Value, String>], values: &[Vec<f64>]) -> Vec<Outcome> {
+    fn evaluate(&mut self, _: &Optimization, _: &[Result<Value, String>], values: &[Vec<f64>]) -> Vec<Measured> {
         values
             .iter()
-            .map(|x| Outcome {
+            .map(|x| Measured {
                 measures: (self.0)(x),
                 failure: (x[0] > 36.0).then(|| "case at 300 rad/s failed: Newton did not converge".to_string()),
                 points: Vec::new(),
@@ -284,7 +284,7 @@ fn optimiser_beats_the_brute_force_grid_with_a_fifth_of_its_evaluations() {
     let r = run(&o, &tmp("grid"), false);
     let best = r.best.as_ref().unwrap().objectives[0];
     eprintln!(
-        "grid: {n_grid} evaluations, best {grid_best:.4} um; optimiser: {} evaluations, best {best:.4} um",
+        "grid: {n_grid} evaluations, best {grid_best:.4} um; optimizer: {} evaluations, best {best:.4} um",
         r.evaluations
     );
     assert_eq!(n_grid, 441);

@@ -16,15 +16,9 @@ pub enum CalibrateError {
     /// The result directory or the candidates log.
     #[error(transparent)]
     Search(#[from] crate::search::SearchError),
-    /// A file of the result could not be written.
-    #[error("{path}: {source}")]
-    Io {
-        /// The file.
-        path: String,
-        /// Underlying I/O error.
-        #[source]
-        source: std::io::Error,
-    },
+    /// A file of the result directory could not be written or read back.
+    #[error(transparent)]
+    Dir(#[from] crate::result_dir::DirError),
     /// The plan held no candidate, so there is no best one.
     #[error("{dir}: no candidate was evaluated")]
     NothingEvaluated {
@@ -41,19 +35,9 @@ pub enum CalibrateError {
     },
 }
 
-impl From<crate::result_dir::DirError> for CalibrateError {
-    /// A result-directory error, as the search layer says it.
-    fn from(e: crate::result_dir::DirError) -> Self {
-        CalibrateError::Search(e.into())
-    }
-}
-
 impl CalibrateError {
-    /// The error of writing file `path`.
+    /// The error of writing or reading file `path` of the result.
     pub fn io(path: &Path, source: std::io::Error) -> Self {
-        CalibrateError::Io {
-            path: path.display().to_string(),
-            source,
-        }
+        CalibrateError::Dir(crate::result_dir::DirError::io(path, source))
     }
 }

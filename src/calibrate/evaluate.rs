@@ -481,7 +481,7 @@ pub fn window_forecast(cal: &Calibration) -> Option<String> {
 /// window or the gears, so every later candidate would read null too. The error names
 /// the window's key, its value and the length that lets every gauged tooth mesh
 /// (z₁ + 2 mesh periods).
-pub fn never_read(cal: &Calibration, sc: &[super::Scored]) -> Result<(), crate::sweep::SweepError> {
+pub fn never_read(cal: &Calibration, sc: &[super::Candidate]) -> Result<(), crate::sweep::SweepError> {
     let moves_window = cal
         .spec
         .parameters

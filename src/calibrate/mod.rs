@@ -20,7 +20,7 @@ pub use error::CalibrateError;
 
 pub use spec::{Calibration, CalibrationSpec};
 
-use crate::search::{CandidateLog, DifferentialEvolution, Evaluation, LoggedCandidate, Optimiser};
+use crate::search::{CandidateLog, DifferentialEvolution, Evaluation, LoggedCandidate, Optimizer};
 use crate::sweep::make_backend;
 use crate::sweep::progress::Progress;
 use evaluate::{dynamic_generation, dynamic_outcome, modal_generation, RunUp, TargetOutcome};
@@ -51,7 +51,7 @@ pub type CalibrateOptions = crate::search::result_dir::SearchOptions;
 
 /// One evaluated candidate as the calibration sees it.
 #[derive(Debug, Clone, Serialize, Deserialize)]
-pub struct Scored {
+pub struct Candidate {
     /// Unit-cube point.
     pub unit: Vec<f64>,
     /// Parameter values.
@@ -73,7 +73,7 @@ pub struct Scored {
 #[derive(Debug, Clone, Serialize)]
 pub struct CalibrationResult {
     /// The best candidate.
-    pub best: Scored,
+    pub best: Candidate,
     /// Best misfit after every generation: (stage, generation, misfit).
     pub convergence: Vec<(String, usize, f64)>,
     /// Identifiability per parameter.
@@ -119,7 +119,7 @@ fn score(
     dynamic: bool,
     backend: &mut Box<dyn Backend>,
     backend_name: &mut String,
-) -> (Vec<Scored>, usize) {
+) -> (Vec<Candidate>, usize) {
     let values: Vec<Vec<f64>> = units.iter().map(|u| cal.space.decode(u)).collect();
     let modal = modal_generation(cal, &values, dynamic);
     let mut cases = 0;
@@ -154,7 +154,7 @@ fn score(
                 } else {
                     m
                 };
-                Scored {
+                Candidate {
                     unit: u.clone(),
                     values: x,
                     misfit: misfit_of(cal, &outcomes, !dynamic),
@@ -163,7 +163,7 @@ fn score(
                     runs,
                 }
             }
-            (Err(e), _) | (_, Err(e)) => Scored {
+            (Err(e), _) | (_, Err(e)) => Candidate {
                 unit: u.clone(),
                 values: x,
                 misfit: f64::INFINITY,
@@ -203,14 +203,14 @@ fn generation(
     backend: &mut Box<dyn Backend>,
     backend_name: &mut String,
     answer_runs: bool,
-) -> Result<(Vec<Scored>, Ran), CalibrateError> {
-    let mut out: Vec<Option<Scored>> = vec![None; units.len()];
+) -> Result<(Vec<Candidate>, Ran), CalibrateError> {
+    let mut out: Vec<Option<Candidate>> = vec![None; units.len()];
     let mut todo = Vec::new();
     for (i, u) in units.iter().enumerate() {
         let keeps_runs = answer_runs && i + 1 == units.len();
         out[i] = log
             .lookup(stage, g, i, u)
-            .and_then(|c| serde_json::from_value::<Scored>(c.details.clone()).ok())
+            .and_then(|c| serde_json::from_value::<Candidate>(c.details.clone()).ok())
             .filter(|s| !keeps_runs || !s.runs.is_empty());
         if out[i].is_none() {
             todo.push(i);
@@ -248,7 +248,7 @@ fn generation(
     ))
 }
 
-fn evaluation_of(s: &Scored) -> Evaluation {
+fn evaluation_of(s: &Candidate) -> Evaluation {
     if s.misfit.is_finite() {
         Evaluation::single(s.misfit)
     } else {
@@ -301,8 +301,8 @@ pub fn run(
     };
     let mut convergence = Vec::new();
     let mut evaluated = 0;
-    let mut best: Option<Scored> = None;
-    let keep_best = |b: &mut Option<Scored>, sc: &[Scored]| {
+    let mut best: Option<Candidate> = None;
+    let keep_best = |b: &mut Option<Candidate>, sc: &[Candidate]| {
         for x in sc {
             if b.as_ref().is_none_or(|y| x.misfit < y.misfit) {
                 *b = Some(x.clone());
@@ -457,7 +457,7 @@ fn jacobian_points(best: &[f64], h: f64, rerun_best: bool) -> Vec<Vec<f64>> {
 /// Says on stderr (and in the progress note) why targets of a generation came out
 /// null, once per reason: the engine's words, so that a calibration never fits on
 /// unread targets without a word.
-fn report_nulls(sc: &[Scored], stage: &str, g: usize, progress: &mut Progress) {
+fn report_nulls(sc: &[Candidate], stage: &str, g: usize, progress: &mut Progress) {
     let mut reasons: Vec<(&str, &str, usize)> = Vec::new();
     for t in sc.iter().flat_map(|s| &s.targets) {
         if let Some(r) = &t.reason {

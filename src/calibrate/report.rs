@@ -3,7 +3,7 @@
 
 use super::spec::{speeds_of, Calibration, TargetKind};
 use super::CalibrateError;
-use super::{CalibrationResult, Scored, IDENTIFIABLE_SENSITIVITY};
+use super::{CalibrationResult, Candidate, IDENTIFIABLE_SENSITIVITY};
 use crate::plot::{diamond, write_figure, Panel, Series};
 use crate::sweep::cases::number;
 use serde::Serialize;
@@ -28,7 +28,7 @@ pub struct Identifiability {
     pub warning: Option<String>,
 }
 
-fn weighted(cal: &Calibration, s: &Scored) -> Vec<f64> {
+fn weighted(cal: &Calibration, s: &Candidate) -> Vec<f64> {
     cal.spec
         .targets
         .iter()
@@ -39,7 +39,7 @@ fn weighted(cal: &Calibration, s: &Scored) -> Vec<f64> {
 
 /// Identifiability from the ± steps around the answer (`steps[2j]` = +h on parameter
 /// j, `steps[2j+1]` = −h, clamped into the bounds).
-pub fn identifiability(cal: &Calibration, best: &Scored, steps: &[Scored], h: f64) -> Vec<Identifiability> {
+pub fn identifiability(cal: &Calibration, best: &Candidate, steps: &[Candidate], h: f64) -> Vec<Identifiability> {
     let r0 = weighted(cal, best);
     cal.space
         .variables

@@ -88,7 +88,7 @@ pub struct OperatingPoint {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct SearchSettings {
-    /// Seed of the optimiser.
+    /// Seed of the optimizer.
     #[serde(default = "default_seed")]
     pub seed: u64,
     /// Modal pre-stage: population and generations (0 generations: no pre-stage).

@@ -16,23 +16,9 @@ pub enum OptimizeError {
     /// The result directory or the candidates log.
     #[error(transparent)]
     Search(#[from] crate::search::SearchError),
-    /// A file of the result could not be written.
-    #[error("{path}: {source}")]
-    Io {
-        /// The file.
-        path: String,
-        /// Underlying I/O error.
-        #[source]
-        source: std::io::Error,
-    },
-    /// A finished result directory cannot be read back (for its page).
-    #[error("{dir}: {problem}")]
-    Directory {
-        /// The result directory.
-        dir: String,
-        /// What is wrong with it.
-        problem: String,
-    },
+    /// A file of the result directory could not be written or read back.
+    #[error(transparent)]
+    Dir(#[from] crate::result_dir::DirError),
     /// A figure of the report could not be drawn.
     #[error("{dir}: figures: {message}")]
     Figure {
@@ -43,19 +29,9 @@ pub enum OptimizeError {
     },
 }
 
-impl From<crate::result_dir::DirError> for OptimizeError {
-    /// A result-directory error, as the search layer says it.
-    fn from(e: crate::result_dir::DirError) -> Self {
-        OptimizeError::Search(e.into())
-    }
-}
-
 impl OptimizeError {
-    /// The error of writing file `path`.
+    /// The error of writing or reading file `path` of the result.
     pub fn io(path: &Path, source: std::io::Error) -> Self {
-        OptimizeError::Io {
-            path: path.display().to_string(),
-            source,
-        }
+        OptimizeError::Dir(crate::result_dir::DirError::io(path, source))
     }
 }

@@ -32,9 +32,9 @@ pub struct PointOutputs {
     pub values: Vec<f64>,
 }
 
-/// What an evaluator returns for one candidate.
+/// What an evaluator returns for one candidate: its measures (or why there are none).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Outcome {
+pub struct Measured {
     /// Every measure of the spec (objectives, then constraints), reduced over the
     /// operating points; NaN → null where it could not be read.
     #[serde(with = "nan_null")]
@@ -55,7 +55,8 @@ pub struct Outcome {
 /// config JSON (or why it could not be built), `values[i]` its variables' values.
 pub trait Evaluator {
     /// One outcome per candidate, in order.
-    fn evaluate(&mut self, opt: &Optimization, configs: &[Result<Value, String>], values: &[Vec<f64>]) -> Vec<Outcome>;
+    fn evaluate(&mut self, opt: &Optimization, configs: &[Result<Value, String>], values: &[Vec<f64>])
+        -> Vec<Measured>;
     /// Dynamic cases run so far.
     fn cases_run(&self) -> usize {
         0
@@ -160,7 +161,7 @@ impl Evaluator for RigEvaluator {
         opt: &Optimization,
         configs: &[Result<Value, String>],
         _values: &[Vec<f64>],
-    ) -> Vec<Outcome> {
+    ) -> Vec<Measured> {
         let cfgs: Vec<Result<crate::config::RigConfig, String>> = configs
             .iter()
             .map(|c| {
@@ -255,13 +256,13 @@ impl Evaluator for RigEvaluator {
             .into_iter()
             .zip(null_reasons)
             .map(|(p, null_reason)| match p {
-                Ok(pts) => Outcome {
+                Ok(pts) => Measured {
                     measures: measures_of(opt, &pts),
                     failure: None,
                     points: pts,
                     null_reason,
                 },
-                Err(e) => Outcome {
+                Err(e) => Measured {
                     measures: vec![f64::NAN; opt.measures().count()],
                     failure: Some(e),
                     points: Vec::new(),

@@ -19,12 +19,12 @@ pub mod spec;
 
 pub use error::OptimizeError;
 
-pub use evaluate::{Evaluator, Outcome, RigEvaluator};
+pub use evaluate::{Evaluator, Measured, RigEvaluator};
 pub use spec::{Optimization, OptimizeSpec};
 
 use crate::search::nsga2::pareto_front;
 use crate::search::{
-    CandidateLog, DeSettings, DifferentialEvolution, Evaluation, LoggedCandidate, Nsga2, Nsga2Settings, Optimiser,
+    CandidateLog, DeSettings, DifferentialEvolution, Evaluation, LoggedCandidate, Nsga2, Nsga2Settings, Optimizer,
 };
 use crate::sweep::progress::Progress;
 use serde::{Deserialize, Serialize};
@@ -89,8 +89,8 @@ pub struct Candidate {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub reason: Option<String>,
     /// What the evaluator returned.
-    pub outcome: Outcome,
-    /// What the optimiser was told.
+    pub outcome: Measured,
+    /// What the optimizer was told.
     pub evaluation: Evaluation,
 }
 
@@ -186,7 +186,7 @@ fn judge(
     generation: usize,
     index: usize,
     values: &[f64],
-    outcome: Outcome,
+    outcome: Measured,
 ) -> Candidate {
     let n_obj = opt.spec.objectives.len();
     let names = constraint_names(opt);
@@ -350,10 +350,10 @@ pub fn run_with(
     let cases0 = evaluator.cases_run();
     let baseline = baseline_candidate(opt, &mut log, evaluator)?;
     let bmeasures = baseline.outcome.measures.clone();
-    let mut optimiser = optimiser_for(dim, n_obj, s);
+    let mut optimizer = optimizer_for(dim, n_obj, s);
     // NSGA-II rounds the population up to an even number: plan and stop on the
     // generation it evaluates, not the spec's number.
-    let per_gen = optimiser.generation_size();
+    let per_gen = optimizer.generation_size();
     let planned = match s.max_evaluations {
         Some(m) => m.min(s.generations * per_gen),
         None => s.generations * per_gen,
@@ -374,7 +374,7 @@ pub fn run_with(
                 break;
             }
         }
-        let units = optimiser.ask();
+        let units = optimizer.ask();
         let values: Vec<Vec<f64>> = units.iter().map(|u| opt.space.decode(u)).collect();
         let configs = values
             .iter()
@@ -391,7 +391,7 @@ pub fn run_with(
             &values,
             configs,
         )?;
-        optimiser.tell(gen.iter().map(|c| c.evaluation.clone()).collect());
+        optimizer.tell(gen.iter().map(|c| c.evaluation.clone()).collect());
         failed += gen.iter().filter(|c| c.status == "failed").count();
         all.extend(gen);
         // Convergence: best feasible objectives so far, the front so far.
@@ -487,9 +487,9 @@ fn baseline_candidate(
     .remove(0))
 }
 
-/// The optimiser for `n_obj` objectives over `dim` coordinates: differential evolution
+/// The optimizer for `n_obj` objectives over `dim` coordinates: differential evolution
 /// for one, NSGA-II for more, with the spec's population and seed.
-fn optimiser_for(dim: usize, n_obj: usize, s: &spec::SearchSettings) -> Box<dyn Optimiser> {
+fn optimizer_for(dim: usize, n_obj: usize, s: &spec::SearchSettings) -> Box<dyn Optimizer> {
     if n_obj == 1 {
         Box::new(DifferentialEvolution::new(
             dim,

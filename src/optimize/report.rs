@@ -376,10 +376,8 @@ pub fn page(dir: &Path) -> Result<crate::page::Report, OptimizeError> {
     use crate::page::{Report, Row};
     let mpath = dir.join("manifest.json");
     let text = std::fs::read_to_string(&mpath).map_err(|e| OptimizeError::io(&mpath, e))?;
-    let m: super::OptimizationManifest = serde_json::from_str(&text).map_err(|e| OptimizeError::Directory {
-        dir: dir.display().to_string(),
-        problem: format!("manifest.json unreadable: {e}"),
-    })?;
+    let m: super::OptimizationManifest = serde_json::from_str(&text)
+        .map_err(|e| crate::result_dir::DirError::dir(dir, format!("manifest.json unreadable: {e}")))?;
     let log = dir.join("candidates.jsonl");
     let text = std::fs::read_to_string(&log).map_err(|e| OptimizeError::io(&log, e))?;
     let mut rows = Vec::new();

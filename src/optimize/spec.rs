@@ -207,7 +207,7 @@ impl Optimization {
 
     /// Parses and checks a spec (`dir`: its folder, for relative paths).
     pub fn from_json_str(text: &str, dir: &Path) -> Result<Optimization, OptimizeError> {
-        let spec = parse_json(text).map_err(|e| e.in_spec(SpecKind::Optimisation))?;
+        let spec = parse_json(text).map_err(|e| e.in_spec(SpecKind::Optimization))?;
         Optimization::from_spec(spec, dir)
     }
 
@@ -228,7 +228,7 @@ impl Optimization {
             let val = self.value_of(i, xi);
             for p in std::iter::once(&dv.path).chain(&dv.also) {
                 apply_value(&mut v, &format!("variables[{i}].path"), p, &val)
-                    .map_err(|e| e.in_spec(SpecKind::Optimisation))?;
+                    .map_err(|e| e.in_spec(SpecKind::Optimization))?;
             }
         }
         Ok(v)
@@ -256,7 +256,7 @@ impl Optimization {
 
     /// Checks a parsed spec; its errors name the optimisation spec.
     pub fn from_spec(spec: OptimizeSpec, dir: &Path) -> Result<Optimization, OptimizeError> {
-        Ok(Optimization::checked(spec, dir).map_err(|e| e.in_spec(SpecKind::Optimisation))?)
+        Ok(Optimization::checked(spec, dir).map_err(|e| e.in_spec(SpecKind::Optimization))?)
     }
 
     /// Checks a parsed spec (the errors as the shared readers say them).

@@ -1,6 +1,6 @@
 //! `candidates.jsonl`: every evaluated candidate, one JSON line each, appended and
 //! fsynced per generation (a log of [`crate::result_dir::jsonl`]: a torn last line is
-//! cut, a damaged middle line refused with its line number). A resumed search replays the same seeded optimiser and takes
+//! cut, a damaged middle line refused with its line number). A resumed search replays the same seeded optimizer and takes
 //! the evaluations of candidates already in the log instead of running them again, so
 //! an interrupted search resumes where it stopped and ends with the same answer.
 
@@ -22,7 +22,7 @@ pub struct LoggedCandidate {
     pub index: usize,
     /// Unit-cube coordinates.
     pub unit: Vec<f64>,
-    /// The evaluation told to the optimiser.
+    /// The evaluation told to the optimizer.
     pub evaluation: Evaluation,
     /// Whatever the caller records with it (values, per-target misfits, status).
     pub details: Value,

@@ -1,13 +1,13 @@
 //! The search core shared by `gearsweep calibrate` (and, later, `gearsweep optimize`):
 //! a design space mapped onto the unit cube, a seeded deterministic population-based
-//! optimiser with an ask/tell interface, and a resumable candidate log.
+//! optimizer with an ask/tell interface, and a resumable candidate log.
 //!
 //! The caller owns evaluation: `ask` hands out one generation of points, the caller
 //! evaluates the whole generation as one batch of the lockstep engine (every candidate ×
 //! operating point × speed is one case of `dynamics::run_batch`), then `tell`s the
 //! results back. Nothing here knows about gears.
 //!
-//! The optimiser is differential evolution (Storn & Price 1997, DE/rand/1/bin, with
+//! The optimizer is differential evolution (Storn & Price 1997, DE/rand/1/bin, with
 //! Deb's feasibility rules for constraints, 2000). Written here, not taken from a crate:
 //! the maintained Rust CMA-ES (`cmaes` 0.2.2) drives its own objective closure with no
 //! ask/tell, evaluates candidates one by one, and pins nalgebra 0.33 (a second nalgebra
@@ -159,9 +159,9 @@ impl Evaluation {
     }
 }
 
-/// An ask/tell optimiser over the unit cube. `ask` returns the next generation (unit
+/// An ask/tell optimizer over the unit cube. `ask` returns the next generation (unit
 /// coordinates); `tell` takes one evaluation per point asked, in order.
-pub trait Optimiser {
+pub trait Optimizer {
     /// Next generation's points.
     fn ask(&mut self) -> Vec<Vec<f64>>;
     /// Results of the last `ask`.
@@ -170,7 +170,7 @@ pub trait Optimiser {
     fn best(&self) -> Option<(&[f64], &Evaluation)>;
     /// Generations told so far.
     fn generation(&self) -> usize;
-    /// Points per `ask` (the population the optimiser actually uses, which may be
+    /// Points per `ask` (the population the optimizer actually uses, which may be
     /// rounded up from its settings).
     fn generation_size(&self) -> usize;
 }
@@ -211,7 +211,7 @@ pub struct DifferentialEvolution {
 }
 
 impl DifferentialEvolution {
-    /// A new optimiser of dimension `dim`.
+    /// A new optimizer of dimension `dim`.
     pub fn new(dim: usize, settings: DeSettings) -> Self {
         let mut rng = Rng::new(settings.seed);
         let n = settings.population.max(4);
@@ -227,7 +227,7 @@ impl DifferentialEvolution {
         }
     }
 
-    /// A new optimiser whose initial population is `points` (unit coordinates), e.g. the
+    /// A new optimizer whose initial population is `points` (unit coordinates), e.g. the
     /// best of a cheaper earlier stage.
     pub fn with_initial(dim: usize, settings: DeSettings, points: Vec<Vec<f64>>) -> Self {
         let mut de = DifferentialEvolution::new(
@@ -247,7 +247,7 @@ impl DifferentialEvolution {
     }
 }
 
-impl Optimiser for DifferentialEvolution {
+impl Optimizer for DifferentialEvolution {
     fn ask(&mut self) -> Vec<Vec<f64>> {
         if let Some(first) = self.pop.first_ask() {
             return first;

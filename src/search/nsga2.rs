@@ -6,7 +6,7 @@
 //! binary tournament on (rank, crowding distance). Same ask/tell contract as
 //! [`super::DifferentialEvolution`]: the caller evaluates each generation as one batch.
 
-use super::{latin_hypercube, Evaluation, Optimiser, Population, Rng};
+use super::{latin_hypercube, Evaluation, Optimizer, Population, Rng};
 
 /// Settings of NSGA-II.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -150,7 +150,7 @@ pub struct Nsga2 {
 }
 
 impl Nsga2 {
-    /// A new optimiser of dimension `dim`; the initial population is a Latin hypercube
+    /// A new optimizer of dimension `dim`; the initial population is a Latin hypercube
     /// (the same one differential evolution draws for this seed and size).
     pub fn new(dim: usize, settings: Nsga2Settings) -> Self {
         let n = settings.population.max(4).div_ceil(2) * 2;
@@ -259,7 +259,7 @@ impl Nsga2 {
     }
 }
 
-impl Optimiser for Nsga2 {
+impl Optimizer for Nsga2 {
     fn ask(&mut self) -> Vec<Vec<f64>> {
         if let Some(first) = self.pop.first_ask() {
             return first;

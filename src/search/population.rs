@@ -26,7 +26,7 @@ impl Population {
     }
 
     /// The first `ask` (nothing told yet): the members themselves, handed out. `None`
-    /// once the members are evaluated, when the optimiser breeds the next generation.
+    /// once the members are evaluated, when the optimizer breeds the next generation.
     pub fn first_ask(&mut self) -> Option<Vec<Vec<f64>>> {
         self.scores.is_empty().then(|| self.hand_out(self.members.clone()))
     }

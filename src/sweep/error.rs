@@ -13,7 +13,7 @@ pub enum SpecKind {
     /// A calibration spec (`gearsweep calibrate`).
     Calibration,
     /// An optimisation spec (`gearsweep optimize`).
-    Optimisation,
+    Optimization,
 }
 
 impl std::fmt::Display for SpecKind {
@@ -22,7 +22,7 @@ impl std::fmt::Display for SpecKind {
         f.write_str(match self {
             SpecKind::Sweep => "sweep",
             SpecKind::Calibration => "calibration",
-            SpecKind::Optimisation => "optimisation",
+            SpecKind::Optimization => "optimisation",
         })
     }
 }
