@@ -12,12 +12,18 @@
 //!   update, query packing and unpacking, outputs) with a backend that answers
 //!   instantly: the case is run once on the CPU backend recording every answer, then
 //!   again on a backend that replays them (the same case takes the same path), so the
-//!   second run's stepping is the CPU share a GPU backend leaves on the host.
+//!   second run's stepping is the CPU share a GPU backend leaves on the host;
+//! - the same two figures split by stage of the step (`gearsweep::dynamics::stage_clock`:
+//!   predict, pack, backend, newton, close, record, and `other` for the loop's own
+//!   bookkeeping), from one more run of each with the stage clock on: their sums
+//!   include the clock's own reads (≈ 0.5 µs per case-step), so they are a little above
+//!   the unclocked figures.
 
 use anyhow::{bail, Result};
 use gearsweep::backend::{Backend, BearingAnswer, BearingQuery, CpuBackend, MeshAnswer, MeshQuery};
 use gearsweep::bearing::{Bearing, BearingError};
-use gearsweep::dynamics::{run_case, CaseSpec, RunOptions};
+use gearsweep::dynamics::{run_case, stage_clock, CaseSpec, RunOptions};
+use std::collections::BTreeMap;
 use std::time::Instant;
 
 /// One evaluation's answers, in call order (the paper case has no bearing errors).
@@ -113,6 +119,28 @@ pub struct CaseFigures {
     newton_iterations_mean: f64,
     /// The integrator's own CPU time per case-step, the backend answering instantly (µs).
     integrator_cpu_us_per_case_step: f64,
+    /// The replayed case's time per case-step by stage (µs; clock on).
+    integrator_stages_us_per_case_step: BTreeMap<&'static str, f64>,
+    /// The CPU backend's case time per case-step by stage (µs; clock on).
+    cpu_stages_us_per_case_step: BTreeMap<&'static str, f64>,
+}
+
+/// Time per case-step by stage (µs) of a run of `steps` steps that took `total` s of
+/// CPU time of which `setup` s were its set-up: each stage of
+/// [`stage_clock::Stage::ALL`], `other` (what no stage holds) and `total`.
+fn by_stage(
+    stages: [(stage_clock::Stage, f64); 6],
+    total: f64,
+    setup: f64,
+    steps: usize,
+) -> BTreeMap<&'static str, f64> {
+    let per = |t: f64| t / steps as f64 * 1e6;
+    let mut m: BTreeMap<&'static str, f64> = stages.iter().map(|(s, t)| (s.name(), per(*t))).collect();
+    let stepping = per((total - setup).max(0.0));
+    let staged: f64 = m.values().sum();
+    m.insert("other", (stepping - staged).max(0.0));
+    m.insert("total", stepping);
+    m
 }
 
 /// CPU time of this process so far (s), all threads.
@@ -162,10 +190,19 @@ pub fn paper_case(speed: f64) -> Result<CaseFigures> {
     };
     let _ = timed(&spec(speed, full), &mut rec);
     let _ = timed(&spec(speed, 2), &mut CpuBackend::new()); // set-up of the replay's rig, warm
+    let log = rec.log;
     let mut replay = Replay {
-        log: rec.log.into_iter(),
+        log: log.clone().into_iter(),
     };
     let (replayed, _) = timed(&spec(speed, full), &mut replay);
+    // The same two runs with the stage clock on.
+    let mut replay = Replay { log: log.into_iter() };
+    stage_clock::start(true);
+    let (replayed_clocked, _) = timed(&spec(speed, full), &mut replay);
+    let integrator_stages = by_stage(stage_clock::stop(), replayed_clocked, setup_warm, r_full.steps);
+    stage_clock::start(true);
+    let (cpu_clocked, _) = timed(&spec(speed, full), &mut CpuBackend::new());
+    let cpu_stages = by_stage(stage_clock::stop(), cpu_clocked, setup_warm, r_full.steps);
     Ok(CaseFigures {
         speed_rad_s: speed,
         steps: r_full.steps,
@@ -177,5 +214,7 @@ pub fn paper_case(speed: f64) -> Result<CaseFigures> {
         stepping_us_per_case_step: per_step * 1e6,
         newton_iterations_mean: r_full.newton_iterations_mean,
         integrator_cpu_us_per_case_step: (replayed - setup_warm).max(0.0) / r_full.steps as f64 * 1e6,
+        integrator_stages_us_per_case_step: integrator_stages,
+        cpu_stages_us_per_case_step: cpu_stages,
     })
 }

@@ -12,6 +12,7 @@ pub mod reduction;
 pub mod results;
 pub mod setup_cache;
 pub mod shared_setup;
+pub mod stage_clock;
 pub mod static_start;
 
 pub use integrator::{hold_case, output_window_bytes, run_batch, run_case, HeldCase, RunOptions};

@@ -7,6 +7,7 @@ use super::newmark::gemv_acc;
 impl CaseRun {
     /// Closes a converged step of size dt: X, V, A updates and outputs.
     pub(super) fn finish(&mut self, level: u32, record: bool) {
+        let clock = crate::dynamics::stage_clock::time(crate::dynamics::stage_clock::Stage::Close);
         let st = if level == 0 {
             &self.stepper
         } else {
@@ -30,6 +31,7 @@ impl CaseRun {
         }
         std::mem::swap(&mut self.x, &mut self.scratch);
         self.time += dt;
+        drop(clock);
         if record {
             self.close_step(self.iterations);
         }

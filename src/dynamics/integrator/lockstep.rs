@@ -9,6 +9,7 @@ use crate::batch::{BearingAnswer, BearingQuery, MeshAnswer, MeshQuery};
 use crate::bearing::BearingError;
 use crate::dynamics::model::CaseSpec;
 use crate::dynamics::results::{failed_result, CaseResult, HistoryRow};
+use crate::dynamics::stage_clock::{self, Stage};
 use crate::dynamics::DynamicsError;
 use rayon::prelude::*;
 use std::time::Instant;
@@ -204,6 +205,7 @@ impl Lists {
     fn declare_step(&mut self, runs: &[Option<CaseRun>], backend: &mut dyn Backend) {
         // gpuhost: the step's mesh slices, declared once (a batch backend uploads
         // them once per step; the Newton iterations below send states and gaps).
+        let _clock = stage_clock::time(Stage::Pack);
         let mut step_q: Vec<MeshQuery<'_>> = recycle(std::mem::take(&mut self.mesh_store));
         step_q.extend(runs.iter().flatten().filter(|c| c.running()).map(|c| MeshQuery {
             slices: &c.slices,
@@ -235,6 +237,7 @@ impl Lists {
         if idx.is_empty() {
             return false;
         }
+        let pack = stage_clock::time(Stage::Pack);
         slots.clear();
         queries.clear();
         for &i in idx.iter() {
@@ -255,8 +258,11 @@ impl Lists {
         }));
         mesh_a.clear();
         mesh_a.resize(idx.len(), MeshAnswer::default());
+        drop(pack);
         // One call for both kernels (bearings, then mesh): one submission on a batch backend.
+        let call = stage_clock::time(Stage::Backend);
         backend.evaluate(slots, queries, answers, &mesh_q, mesh_a);
+        drop(call);
         *mesh_store = recycle(mesh_q);
         // Newton updates in parallel over the listed cases (answers in the same order).
         let mut listed: Vec<&mut CaseRun> = recycle(std::mem::take(listed_store));

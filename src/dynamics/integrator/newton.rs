@@ -120,6 +120,7 @@ impl CaseRun {
         bearings: &mut [Result<BearingAnswer, BearingError>],
         mesh: &MeshAnswer,
     ) {
+        let _clock = crate::dynamics::stage_clock::time(crate::dynamics::stage_clock::Stage::Newton);
         let st = if level == 0 {
             &self.stepper
         } else {

@@ -12,6 +12,7 @@ use crate::gear::Vec12;
 
 impl CaseRun {
     pub(super) fn record(&mut self) {
+        let _clock = crate::dynamics::stage_clock::time(crate::dynamics::stage_clock::Stage::Record);
         let ym = Vec12::from_fn(|i, _| self.x[i]);
         let dte = self.v_ref.dot(&ym) * 1e6;
         self.acc.dte.push(dte);

@@ -8,6 +8,7 @@ use super::newton::JACOBIAN_STEPS;
 impl CaseRun {
     /// Newmark prediction of a step of size `dt` from the current state: b, S⁻¹b, slices.
     pub(super) fn prepare(&mut self, level: u32) {
+        let _clock = crate::dynamics::stage_clock::time(crate::dynamics::stage_clock::Stage::Predict);
         let st = if level == 0 {
             &self.stepper
         } else {
