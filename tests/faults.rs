@@ -539,6 +539,57 @@ fn a_device_lost_mid_calibration_reruns_on_the_cpu_and_no_candidate_fails_for_it
         assert!(v["details"]["failure"].is_null(), "{l}");
         assert!(v["details"]["misfit"].is_number(), "{l}");
     }
+    // The device was lost at the first dynamic batch, so the CPU ran every dynamic
+    // case: the candidates and the answer are the uninterrupted CPU run's.
+    let full = d.join("full");
+    let o = tool_cmd("calibrate", &spec, &full, &[]).output().unwrap();
+    assert_eq!(o.status.code(), Some(0), "{}", err(&o));
+    assert_eq!(candidate_lines(&out), candidate_lines(&full));
+    let answer = |dir: &Path| std::fs::read_to_string(dir.join("calibrated.json")).unwrap();
+    assert_eq!(answer(&out), answer(&full));
+}
+
+#[test]
+fn a_device_lost_mid_optimisation_reruns_on_the_cpu_and_gives_the_uninterrupted_result() {
+    // Issue 26 item 3, for optimize (calibrate above): a lost device is replaced by the
+    // CPU for the rest of the optimisation; no candidate fails for it, and the
+    // candidates and the report equal the uninterrupted CPU run's (the device is lost
+    // at the first dynamic batch, so the CPU ran every dynamic case).
+    let d = tmp("device-lost-optimize");
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/optimize/paper-spur-relief.json");
+    let mut spec: Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    spec["base"] = json!({"builtin": "paper_spur"});
+    spec["set"] = json!({"simulation.mesh_periods": 36, "simulation.output_periods": 28});
+    spec["operating_points"]["speeds_rad_s"] = json!([400, 600, 200]);
+    spec["search"] = json!({"seed": 1, "population": 4, "generations": 1});
+    let spec = write_spec(&d, "optimisation.json", &spec);
+    let (out, full) = (d.join("run"), d.join("full"));
+    let o = tool_cmd("optimize", &spec, &out, &["--backend", "gpu"])
+        .env("GEARSWEEP_INJECT_FAULTS", "device-lost-after=3")
+        .output()
+        .unwrap();
+    assert!(o.status.code().is_some_and(|c| c <= 1), "{}", err(&o));
+    assert!(
+        err(&o).contains("which runs the rest of this optimisation"),
+        "{}",
+        err(&o)
+    );
+    let lines = candidate_lines(&out);
+    assert!(lines.len() >= 5, "{} candidates", lines.len());
+    for l in &lines {
+        let v: Value = serde_json::from_str(l).unwrap();
+        assert!(v["details"]["outcome"]["failure"].is_null(), "{l}");
+        assert_ne!(v["details"]["status"], "failed", "{l}");
+    }
+    let o = tool_cmd("optimize", &spec, &full, &[]).output().unwrap();
+    assert!(o.status.code().is_some_and(|c| c <= 1), "{}", err(&o));
+    assert_eq!(lines, candidate_lines(&full));
+    let report = |dir: &Path| {
+        let mut v: Value = serde_json::from_str(&std::fs::read_to_string(dir.join("report.json")).unwrap()).unwrap();
+        v.as_object_mut().unwrap().remove("wall_s");
+        v
+    };
+    assert_eq!(report(&out), report(&full));
 }
 
 #[test]
@@ -564,4 +615,215 @@ fn a_merge_holds_the_shards_locks_and_is_refused_while_a_shard_is_written() {
     drop(lock);
     let o = merge(&[a, b], &d.join("merged"));
     assert_eq!(o.status.code(), Some(0), "{}", err(&o));
+}
+
+#[test]
+fn one_slow_case_of_a_lockstep_batch_times_out_alone_and_the_others_finish() {
+    // Issue 26 item 1: before, --case-timeout-s in a lockstep batch was measured from
+    // the batch's start, so one slow case failed every case of its batch (as case
+    // failures, never retried). A lockstep batch of 4 on the kernels' CPU twins (the
+    // `twin` hook: the GPU backend's path without a GPU): a case whose set-up (50 shaft
+    // elements per span) takes ≈ 9 s, one 2000× longer than the others, and two
+    // ordinary ones (≈ 0.2 s each, measured 2027-01: margins of ≈ 4× and ≈ 12× on the
+    // 2.5 s limit). Each case's own clock is limited: the two slow ones time out, the
+    // ordinary ones finish.
+    let d = tmp("lockstep-timeout");
+    let spec = write_spec(
+        &d,
+        "spec.json",
+        &tiny_spec(
+            json!([]),
+            json!({"type": "cases", "cases": [
+                {"operating.speed_rad_s": 300},
+                {"shafts.elements_per_span": 50},
+                {"operating.speed_rad_s": 500},
+                {"simulation.mesh_periods": 8000}
+            ]}),
+        ),
+    );
+    let out = d.join("run");
+    let o = sweep_cmd(
+        &spec,
+        &out,
+        &[
+            "--backend",
+            "gpu",
+            "--batch-size",
+            "4",
+            "--case-timeout-s",
+            "2.5",
+            "--quiet",
+        ],
+    )
+    .env("GEARSWEEP_INJECT_FAULTS", "twin")
+    .output()
+    .unwrap();
+    assert_eq!(o.status.code(), Some(1), "{}", err(&o));
+    let recs = records(&out);
+    assert_eq!(recs.len(), 4);
+    for r in &recs {
+        assert!(r["backend"].as_str().unwrap().contains("twin"), "{r}");
+    }
+    for i in [0, 2] {
+        assert_eq!(recs[i]["status"], "ok", "case {i}: {}", recs[i]);
+    }
+    for i in [1, 3] {
+        assert_eq!(recs[i]["failure_kind"], "case", "case {i}: {}", recs[i]);
+        let why = recs[i]["failure_reason"].as_str().unwrap();
+        assert!(why.contains("--case-timeout-s"), "case {i}: {why}");
+    }
+}
+
+/// A kernel executor of the tests: the lost device of `backend::faults` (`inner`),
+/// counting the submissions it refused after the loss.
+struct CountedLoss {
+    inner: gearsweep::backend::faults::DeviceLoss<gearsweep::kernels::TwinKernels>,
+    refused: usize,
+}
+
+impl CountedLoss {
+    /// The twins, lost after `n` submissions.
+    fn after(n: usize) -> Self {
+        CountedLoss {
+            inner: gearsweep::backend::faults::DeviceLoss {
+                inner: gearsweep::kernels::TwinKernels::new(),
+                submissions: 0,
+                lost_after: n,
+            },
+            refused: 0,
+        }
+    }
+}
+
+impl gearsweep::gpu::KernelExecutor for CountedLoss {
+    fn name(&self) -> String {
+        self.inner.name()
+    }
+    fn set_slots(
+        &mut self,
+        nodes: u32,
+        slots: &[gearsweep::kernels::reynolds::ReynoldsSlot],
+    ) -> Result<(), gearsweep::gpu::GpuError> {
+        self.inner.set_slots(nodes, slots)
+    }
+    fn fields(&mut self) -> Result<Vec<f32>, gearsweep::gpu::GpuError> {
+        self.inner.fields()
+    }
+    fn run(&mut self, batch: &mut gearsweep::kernels::KernelBatch) -> Result<(), gearsweep::gpu::GpuError> {
+        let r = self.inner.run(batch);
+        self.refused += usize::from(r.is_err());
+        r
+    }
+}
+
+/// `n` short cases (4 mesh periods of 16 steps) of `cfg` at 300, 400, … rad/s.
+fn short_specs(cfg: &gearsweep::config::RigConfig, n: usize) -> Vec<gearsweep::dynamics::CaseSpec> {
+    let mut c = cfg.clone();
+    c.simulation.mesh_periods = 4;
+    c.simulation.output_periods = 2;
+    c.simulation.steps_per_mesh_period = 16;
+    c.shafts.elements_per_span = 3;
+    (0..n)
+        .map(|i| {
+            gearsweep::dynamics::CaseSpec::new(
+                &c,
+                300.0 + 100.0 * i as f64,
+                c.operating.torque_n_m,
+                c.shafts.bearing_spacing_mm,
+            )
+        })
+        .collect()
+}
+
+#[test]
+fn a_device_lost_mid_batch_fails_the_batch_at_once_without_step_halving() {
+    // Issue 26 item 2: before, each case of a lockstep batch whose device was lost went
+    // through step-halving recovery on the lost device (one more submission per halving
+    // level, 3 per case, each up to the device's time-out) before failing. Now the first
+    // failed submission ends the batch: every case fails as the machine's failure
+    // (rerun elsewhere by the runner), and no further submission is made.
+    let cfg = gearsweep::config::builtin(gearsweep::config::BuiltinRig::PaperSpur);
+    let specs = short_specs(&cfg, 3);
+    let mut b = gearsweep::backend::BatchBackend::with_executor(CountedLoss::after(20));
+    let out = gearsweep::dynamics::run_batch(&specs, &mut b, &gearsweep::dynamics::RunOptions::default());
+    for (r, _) in &out {
+        assert!(r.infrastructure_failure, "{}", r.status);
+        assert!(r.status.contains("device lost"), "{}", r.status);
+    }
+    assert_eq!(b.executor().refused, 1, "submissions made on the lost device");
+}
+
+/// A CPU backend that counts the Reynolds fields it is asked for.
+struct CountingFields {
+    inner: gearsweep::backend::CpuBackend,
+    fields: usize,
+}
+
+impl gearsweep::backend::Backend for CountingFields {
+    fn name(&self) -> String {
+        "counting cpu".into()
+    }
+    fn set_bearings(&mut self, b: &[gearsweep::bearing::Bearing]) -> Result<(), gearsweep::bearing::BearingError> {
+        self.inner.set_bearings(b)
+    }
+    fn bearings(
+        &mut self,
+        slots: &[usize],
+        queries: &[gearsweep::batch::BearingQuery],
+        out: &mut [Result<gearsweep::batch::BearingAnswer, gearsweep::bearing::BearingError>],
+    ) {
+        self.fields += queries.len();
+        self.inner.bearings(slots, queries, out)
+    }
+    fn mesh_contact(&mut self, q: &[gearsweep::batch::MeshQuery<'_>], out: &mut [gearsweep::batch::MeshAnswer]) {
+        self.inner.mesh_contact(q, out)
+    }
+}
+
+#[test]
+fn linear_bearings_send_no_reynolds_field_to_the_backend() {
+    // Issue 26 item 4: before, `simulation.bearing_model: linear` solved every Reynolds
+    // field of every Newton iteration and threw the answers away (the springs' forces
+    // replaced them). The same results without a field asked for.
+    let mut cfg = gearsweep::config::builtin(gearsweep::config::BuiltinRig::PaperSpur);
+    cfg.simulation.bearing_model = gearsweep::config::BearingModel::Linear;
+    let specs = short_specs(&cfg, 2);
+    let mut b = CountingFields {
+        inner: gearsweep::backend::CpuBackend::new(),
+        fields: 0,
+    };
+    let out = gearsweep::dynamics::run_batch(&specs, &mut b, &gearsweep::dynamics::RunOptions::default());
+    for (r, _) in &out {
+        assert_eq!(r.status, "ok");
+    }
+    assert_eq!(b.fields, 0, "Reynolds fields asked for with linear bearings");
+}
+
+#[test]
+fn a_device_lost_under_linear_bearings_or_linear_supports_is_reported_as_lost() {
+    // Issue 26 item 4: before, a rig without Reynolds fields (linear bearings, or all
+    // four main supports linear) saw a lost device only as NaN mesh answers, and the
+    // case failed for a singular Newton matrix, a failure of the case that no resume
+    // reruns. Now it is the machine's failure, named as the lost device.
+    let mut linear = gearsweep::config::builtin(gearsweep::config::BuiltinRig::PaperSpur);
+    linear.simulation.bearing_model = gearsweep::config::BearingModel::Linear;
+    let mut v: Value = serde_json::from_str(gearsweep::config::BuiltinRig::PaperSpur.json()).unwrap();
+    let support =
+        json!({"kind": "linear", "stiffness_n_per_m": [[1e9, 0.0], [0.0, 1e9]], "tilting_stiffness_n_m_per_rad": 0.0});
+    for s in ["pinion", "gear"] {
+        v["shafts"][s]["supports"] = json!([support, support]);
+    }
+    v["bearings"] = json!({});
+    let supports = gearsweep::config::from_json_str(&v.to_string()).unwrap();
+    for (what, cfg) in [("linear bearings", linear), ("linear supports", supports)] {
+        let specs = short_specs(&cfg, 2);
+        let mut b = gearsweep::backend::faults::Faults::parse("device-lost-after=20")
+            .lossy_backend()
+            .unwrap();
+        let out = gearsweep::dynamics::run_batch(&specs, b.as_mut(), &gearsweep::dynamics::RunOptions::default());
+        for (r, _) in &out {
+            assert!(r.infrastructure_failure, "{what}: {}", r.status);
+            assert!(r.status.contains("device lost"), "{what}: {}", r.status);
+        }
+    }
 }

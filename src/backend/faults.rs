@@ -6,7 +6,9 @@
 //! - `device-lost-after=N`: `--backend gpu|auto` get a batch backend whose kernel
 //!   executor (the CPU twins behind the [`KernelExecutor`] interface) fails every
 //!   submission from the N-th on with a device-lost read-back error, as a GPU that
-//!   disappears mid-sweep does.
+//!   disappears mid-sweep does;
+//! - `twin`: `--backend gpu|auto` get the batch backend on the kernels' CPU twins
+//!   (no loss), so that a test runs a lockstep batch without a GPU.
 //!
 //! Unset (always, outside the tests), nothing changes. The hook lives in the backend
 //! (the one layer that knows the kernel executor); the sweep runner reads it here.
@@ -27,6 +29,8 @@ pub struct Faults {
     pub panic_cases: Vec<String>,
     /// Executor submissions after which the device is lost.
     pub device_lost_after: Option<usize>,
+    /// The batch backend on the CPU twins instead of the GPU.
+    pub twin: bool,
 }
 
 impl Faults {
@@ -36,7 +40,7 @@ impl Faults {
         std::env::var(ENV).map(|s| Faults::parse(&s)).unwrap_or_default()
     }
 
-    /// Parses `panic=c0003,device-lost-after=5`.
+    /// Parses `panic=c0003,device-lost-after=5` (and `twin`).
     pub fn parse(s: &str) -> Faults {
         let mut f = Faults::default();
         for item in s.split(',').map(str::trim).filter(|i| !i.is_empty()) {
@@ -45,6 +49,7 @@ impl Faults {
                 Some(("device-lost-after", n)) if n.parse::<usize>().is_ok() => {
                     f.device_lost_after = n.parse().ok();
                 }
+                None if item == "twin" => f.twin = true,
                 _ => eprintln!("warning: {ENV}: unknown fault `{item}` ignored"),
             }
         }
@@ -58,15 +63,18 @@ impl Faults {
         }
     }
 
-    /// The batch backend that loses its device, when asked for.
+    /// The batch backend asked for in place of the GPU's: the one that loses its
+    /// device, else the twins' (`twin`); none when neither was asked for.
     pub fn lossy_backend(&self) -> Option<Box<dyn Backend>> {
-        self.device_lost_after.map(|n| {
-            Box::new(BatchBackend::with_executor(DeviceLoss {
+        match self.device_lost_after {
+            Some(n) => Some(Box::new(BatchBackend::with_executor(DeviceLoss {
                 inner: TwinKernels::new(),
                 submissions: 0,
                 lost_after: n,
-            })) as Box<dyn Backend>
-        })
+            }))),
+            None if self.twin => Some(Box::new(crate::backend::TwinBackend::new())),
+            None => None,
+        }
     }
 }
 
