@@ -18,6 +18,10 @@ impl<E: KernelExecutor> Backend for BatchBackend<E> {
         self.exec.name()
     }
 
+    fn failure(&self) -> Option<String> {
+        self.last_error.clone()
+    }
+
     fn set_bearings(&mut self, bearings: &[Bearing]) -> Result<(), BearingError> {
         let slots = bearings
             .iter()

@@ -74,4 +74,13 @@ pub trait Backend: Send {
     fn for_one_case(&self) -> Option<Box<dyn Backend>> {
         None
     }
+    /// Why the last call failed as a whole — the backend itself (a lost device, a
+    /// submission or read-back that failed), not one query's answer; `None` when it
+    /// answered. After such a call every answer of it is void (bearings
+    /// [`BearingError::Backend`], meshes NaN), and the caller gives the backend up
+    /// rather than retry on it (a lost device stays lost; a time-out would cost as much
+    /// again). Default: never (the CPU backend).
+    fn failure(&self) -> Option<String> {
+        None
+    }
 }

@@ -113,8 +113,11 @@ pub struct Args {
     /// (infrastructure failures, such as a lost GPU, are rerun by every resume).
     #[arg(long)]
     retry_failed: bool,
-    /// Wall-time limit of one case (s): a case still running after this long is
-    /// recorded as failed with the reason, and the sweep goes on.
+    /// Wall-time limit of one case (s): a case still running after this long of its
+    /// own time is recorded as failed with the reason, and the sweep goes on. Its own
+    /// time: on the CPU its wall time; in a lockstep GPU batch its set-up, its share
+    /// of each step (the step's wall time over the cases in it) and its own
+    /// step-halving retries, so one slow case does not time out the batch.
     #[arg(long)]
     case_timeout_s: Option<f64>,
     /// No progress output.

@@ -91,6 +91,17 @@ pub enum DynamicsError {
         /// Time step index.
         step: usize,
     },
+    /// The backend failed as a whole while the case ran ([`Backend::failure`]: a lost
+    /// device, a submission or read-back that failed): the machine, not the case.
+    ///
+    /// [`Backend::failure`]: crate::backend::Backend::failure
+    #[error("backend {backend} failed: {message} (the machine's failure, not the case's)")]
+    BackendFailed {
+        /// The backend's name (with its adapter).
+        backend: String,
+        /// What failed.
+        message: String,
+    },
     /// The case ran longer than its wall-time limit (`--case-timeout-s`).
     #[error("exceeded the per-case wall-time limit of {limit_s} s (--case-timeout-s) at step {step} of {steps}")]
     CaseTimeout {
@@ -109,7 +120,7 @@ impl DynamicsError {
     pub fn is_infrastructure(&self) -> bool {
         matches!(
             self,
-            DynamicsError::Bearing(crate::bearing::BearingError::Backend { .. })
+            DynamicsError::Bearing(crate::bearing::BearingError::Backend { .. }) | DynamicsError::BackendFailed { .. }
         )
     }
 }

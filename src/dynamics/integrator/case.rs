@@ -18,8 +18,10 @@ use nalgebra::DVector;
 pub struct RunOptions {
     /// Record a time history of the output window.
     pub history: bool,
-    /// Wall-time limit of one case (s): a case still running after this long fails
-    /// with [`DynamicsError::CaseTimeout`] (checked once per time step).
+    /// Wall-time limit of one case (s): a case still running after this long of its
+    /// own time fails with [`DynamicsError::CaseTimeout`] (checked once per time step;
+    /// in a lockstep batch its own time is its set-up, its share of each step and its
+    /// own step-halving retries: [`super::run_batch`]).
     pub case_timeout_s: Option<f64>,
     /// The reference Newton path: bearing Jacobians refreshed at every step's first
     /// iteration and a constant-velocity predictor (no reuse across steps), for

@@ -23,8 +23,14 @@ use std::time::Instant;
 /// core waits at a Newton iteration or a step for the batch's slowest case, and only
 /// about one case per thread is in flight. Each case's `wall_time_s` is then its own.
 /// On the other backends (the GPU's, its twin) the batch runs in lockstep, all
-/// unconverged cases' queries in one call per Newton iteration; `wall_time_s` is the
-/// batch's wall time over its cases.
+/// unconverged cases' queries in one call per Newton iteration; `wall_time_s` is then
+/// the case's own clock: its own set-up, its share of each lockstep step it ran in
+/// (the step's wall time over the cases running in it) and its own step-halving
+/// recoveries; `--case-timeout-s` limits that clock, so a slow case times out alone.
+/// A backend that fails as a whole ([`Backend::failure`]: a lost device) ends the
+/// batch at once, every unfinished case failing with
+/// [`DynamicsError::BackendFailed`] (the machine's failure, rerun by the caller on
+/// another backend), none sent through step halving on the failed backend.
 ///
 /// A batch of one case on such a backend runs on the caller's thread with a backend of
 /// its own too: the shared CPU backend spreads a call's four bearings over rayon's
@@ -58,14 +64,14 @@ pub fn run_batch(
 
 /// [`run_batch`] in lockstep: the cases' set-ups in parallel, then at every Newton
 /// iteration all unconverged cases' bearings and meshes in one backend call, the
-/// Newton updates and the step closings in parallel over the cases.
+/// Newton updates and the step closings in parallel over the cases. Each case's
+/// `wall_time_s` is its own clock ([`Stepped::clocks`]).
 fn run_lockstep(
     specs: &[CaseSpec],
     backend: &mut dyn Backend,
     opts: &RunOptions,
 ) -> Vec<(CaseResult, Vec<HistoryRow>)> {
-    let t0 = Instant::now();
-    let (runs, errors) = match step_lockstep(specs, backend, opts, t0) {
+    let Stepped { runs, errors, clocks } = match step_lockstep(specs, backend, opts) {
         Ok(stepped) => stepped,
         Err(err) => {
             return specs
@@ -74,7 +80,6 @@ fn run_lockstep(
                 .collect()
         }
     };
-    let wall = t0.elapsed().as_secs_f64() / specs.len().max(1) as f64;
     specs
         .iter()
         .enumerate()
@@ -84,70 +89,110 @@ fn run_lockstep(
                     steps: c.step,
                     total: c.total_steps,
                 };
-                (failed_result(s, &e, wall), Vec::new())
+                (failed_result(s, &e, clocks[i]), Vec::new())
             }
-            (Some(c), _) => (c.result(wall), c.acc.history.clone()),
-            (None, Some(e)) => (failed_result(s, e, wall), Vec::new()),
+            (Some(c), _) => (c.result(clocks[i]), c.acc.history.clone()),
+            (None, Some(e)) => (failed_result(s, e, clocks[i]), Vec::new()),
             (None, None) => unreachable!("each case is a run or an error"),
         })
         .collect()
 }
 
-/// The cases and steps of [`run_lockstep`]: each case's run at its end (`None` with its
-/// error when it failed); `Err` when the backend refused the batch's bearings.
-#[allow(clippy::type_complexity)]
-fn step_lockstep(
-    specs: &[CaseSpec],
-    backend: &mut dyn Backend,
-    opts: &RunOptions,
-    t0: Instant,
-) -> Result<(Vec<Option<CaseRun>>, Vec<Option<DynamicsError>>), DynamicsError> {
-    let (mut runs, mut errors) = build_cases(specs, opts);
-    let slot0 = assign_slots(&runs, backend)?;
-    let total = runs.iter().flatten().map(|c| c.total_steps).max().unwrap_or(0);
-    let max_newton = runs.iter().flatten().map(|c| c.max_newton).max().unwrap_or(0);
-    let mut lists = Lists::with_capacity(runs.len());
+/// The cases of a lockstep batch as [`step_lockstep`] leaves them.
+struct Stepped {
+    /// Each case's run at its end (`None` once it failed).
+    runs: Vec<Option<CaseRun>>,
+    /// Each failed case's error.
+    errors: Vec<Option<DynamicsError>>,
+    /// Each case's own clock (s), the time `--case-timeout-s` limits: its own set-up
+    /// (static start, reduction), its share of every lockstep step it ran in (the
+    /// step's wall time — the batch's backend calls, Newton updates and closings —
+    /// over the cases running in it) and the whole of its own step-halving
+    /// recoveries. Over a batch they add up to the batch's wall time (the set-ups run
+    /// in parallel: up to the cores over); for a case alone it is its wall time.
+    clocks: Vec<f64>,
+}
+
+/// The cases and steps of [`run_lockstep`]; `Err` when the backend refused the batch's
+/// bearings. A case whose clock passes `opts.case_timeout_s` (checked before each
+/// step) fails with [`DynamicsError::CaseTimeout`], the others go on. A backend that
+/// fails as a whole ([`Backend::failure`]) ends the batch: every unfinished case fails
+/// with [`DynamicsError::BackendFailed`] at once, without step halving.
+fn step_lockstep(specs: &[CaseSpec], backend: &mut dyn Backend, opts: &RunOptions) -> Result<Stepped, DynamicsError> {
+    let mut st = build_cases(specs, opts);
+    let slot0 = assign_slots(&st.runs, backend)?;
+    let total = st.runs.iter().flatten().map(|c| c.total_steps).max().unwrap_or(0);
+    let max_newton = st.runs.iter().flatten().map(|c| c.max_newton).max().unwrap_or(0);
+    let mut lists = Lists::with_capacity(st.runs.len());
+    let mut running: Vec<usize> = Vec::with_capacity(st.runs.len());
     for _ in 0..total {
         if let Some(limit_s) = opts.case_timeout_s {
-            if t0.elapsed().as_secs_f64() > limit_s {
-                time_out(&mut runs, &mut errors, limit_s);
-            }
+            time_out(&mut st, limit_s);
         }
-        for_each_case(&mut runs, CaseRun::running, |c| c.prepare(0));
-        lists.declare_step(&runs, backend);
+        let t_step = Instant::now();
+        running.clear();
+        running.extend((0..st.runs.len()).filter(|&i| st.runs[i].as_ref().is_some_and(|c| c.running())));
+        if running.is_empty() {
+            break;
+        }
+        for_each_case(&mut st.runs, CaseRun::running, |c| c.prepare(0));
+        lists.declare_step(&st.runs, backend);
         for _ in 0..max_newton {
-            if !lists.iterate(&mut runs, &slot0, backend) {
+            if !lists.iterate(&mut st.runs, &slot0, backend) {
                 break;
+            }
+            if let Some(message) = backend.failure() {
+                give_up(&mut st, &backend.name(), &message);
+                return Ok(st);
             }
         }
         // gpuhost: the recovery below re-slices cases in place: forget the step's slices.
         backend.mesh_step(&[]);
-        close_steps(&mut runs, &mut errors, &slot0, backend);
+        // Close the converged steps first, then retry the others alone with halved
+        // steps (a recovered step is closed by `recover`, never by `finish(0, …)`: the
+        // full-step Φ does not apply to the last half step's S⁻¹b).
+        for_each_case(&mut st.runs, |c| c.running() && c.converged, |c| c.finish(0, true));
+        let share = t_step.elapsed().as_secs_f64() / running.len() as f64;
+        for &i in &running {
+            st.clocks[i] += share;
+        }
+        if !recover_steps(&mut st, &slot0, backend) {
+            return Ok(st);
+        }
     }
-    Ok((runs, errors))
+    Ok(st)
 }
 
 /// The set-ups of [`step_lockstep`] (static starts in parallel): each case's run, or
-/// its error when it failed to build.
-#[allow(clippy::type_complexity)]
-fn build_cases(specs: &[CaseSpec], opts: &RunOptions) -> (Vec<Option<CaseRun>>, Vec<Option<DynamicsError>>) {
-    // Static starts in parallel.
-    let built: Vec<Result<CaseRun, DynamicsError>> = specs.par_iter().map(|s| CaseRun::new(s, opts)).collect();
-    let mut runs: Vec<Option<CaseRun>> = Vec::with_capacity(specs.len());
-    let mut errors: Vec<Option<DynamicsError>> = Vec::with_capacity(specs.len());
-    for r in built {
+/// its error when it failed to build, and its clock started with its own set-up time.
+fn build_cases(specs: &[CaseSpec], opts: &RunOptions) -> Stepped {
+    let built: Vec<(Result<CaseRun, DynamicsError>, f64)> = specs
+        .par_iter()
+        .map(|s| {
+            let t = Instant::now();
+            let r = CaseRun::new(s, opts);
+            (r, t.elapsed().as_secs_f64())
+        })
+        .collect();
+    let mut st = Stepped {
+        runs: Vec::with_capacity(specs.len()),
+        errors: Vec::with_capacity(specs.len()),
+        clocks: Vec::with_capacity(specs.len()),
+    };
+    for (r, setup_s) in built {
+        st.clocks.push(setup_s);
         match r {
             Ok(c) => {
-                runs.push(Some(c));
-                errors.push(None);
+                st.runs.push(Some(c));
+                st.errors.push(None);
             }
             Err(e) => {
-                runs.push(None);
-                errors.push(Some(e));
+                st.runs.push(None);
+                st.errors.push(Some(e));
             }
         }
     }
-    (runs, errors)
+    st
 }
 
 /// The first backend slot of each case, with the batch's journal bearings declared to
@@ -155,13 +200,14 @@ fn build_cases(specs: &[CaseSpec], opts: &RunOptions) -> (Vec<Option<CaseRun>>, 
 fn assign_slots(runs: &[Option<CaseRun>], backend: &mut dyn Backend) -> Result<Vec<usize>, DynamicsError> {
     // Bearing slots in case order: the journal bearings of each case from its
     // `slot0[i]` on (4 i on rigs of four journal bearings); a case that failed to build,
-    // and a linear support, have none.
+    // a linear support and linear bearings have none.
     let mut slot0 = Vec::with_capacity(runs.len());
     let mut bearings: Vec<crate::bearing::Bearing> = Vec::with_capacity(4 * runs.len());
     for r in runs {
         slot0.push(bearings.len());
         if let Some(c) = r {
-            bearings.extend(c.model.journal_slots().map(|b| c.model.bearings[b].clone()));
+            let fields = c.model.journal_slots().take(c.fields());
+            bearings.extend(fields.map(|b| c.model.bearings[b].clone()));
         }
     }
     if !bearings.is_empty() {
@@ -273,7 +319,7 @@ impl Lists {
         let mut chunks: Vec<&mut [Result<BearingAnswer, BearingError>]> = recycle(std::mem::take(chunks_store));
         let mut rest = answers.as_mut_slice();
         for c in &listed {
-            let (head, tail) = rest.split_at_mut(c.model.journal_slots().count());
+            let (head, tail) = rest.split_at_mut(c.fields());
             chunks.push(head);
             rest = tail;
         }
@@ -300,28 +346,46 @@ impl Lists {
     }
 }
 
-/// After a step's lockstep iterations: closes the converged steps, then retries the
-/// others alone with halved steps; a case whose recovery fails leaves the batch with
-/// its error.
-fn close_steps(
-    runs: &mut [Option<CaseRun>],
-    errors: &mut [Option<DynamicsError>],
-    slot0: &[usize],
-    backend: &mut dyn Backend,
-) {
-    // Close the converged steps first, then retry the others alone with halved
-    // steps (a recovered step is closed by `recover`, never by `finish(0, …)`: the
-    // full-step Φ does not apply to the last half step's S⁻¹b).
-    for_each_case(runs, |c| c.running() && c.converged, |c| c.finish(0, true));
-    for i in 0..runs.len() {
-        let needs = runs[i].as_ref().is_some_and(|c| c.step_pending());
-        if needs {
-            let c = runs[i].as_mut().expect("checked");
-            let spent = c.iterations;
-            if let Err(e) = c.recover(backend, slot0[i], spent) {
-                errors[i] = Some(e);
-                runs[i] = None;
+/// After a step's lockstep iterations and the closing of its converged steps:
+/// retries the others alone with halved steps, each recovery's wall time on its
+/// case's clock; a case whose recovery fails leaves the batch with its error. False
+/// when the backend failed as a whole in a recovery: every unfinished case has then
+/// failed with [`DynamicsError::BackendFailed`] ([`give_up`]).
+fn recover_steps(st: &mut Stepped, slot0: &[usize], backend: &mut dyn Backend) -> bool {
+    for i in 0..st.runs.len() {
+        let Some(c) = st.runs[i].as_mut().filter(|c| c.step_pending()) else {
+            continue;
+        };
+        let t = Instant::now();
+        let spent = c.iterations;
+        let recovered = c.recover(backend, slot0[i], spent);
+        st.clocks[i] += t.elapsed().as_secs_f64();
+        match recovered {
+            Ok(()) => {}
+            Err(DynamicsError::BackendFailed { backend, message }) => {
+                give_up(st, &backend, &message);
+                return false;
             }
+            Err(e) => {
+                st.errors[i] = Some(e);
+                st.runs[i] = None;
+            }
+        }
+    }
+    true
+}
+
+/// Fails every unfinished case of the batch (running, or with a failed step not yet
+/// recovered) with [`DynamicsError::BackendFailed`]: the backend `name` failed as a
+/// whole (`message`), so no case can go on on it.
+fn give_up(st: &mut Stepped, name: &str, message: &str) {
+    for (r, e) in st.runs.iter_mut().zip(st.errors.iter_mut()) {
+        if r.as_ref().is_some_and(|c| c.step < c.total_steps) {
+            *e = Some(DynamicsError::BackendFailed {
+                backend: name.to_string(),
+                message: message.to_string(),
+            });
+            *r = None;
         }
     }
 }
@@ -391,16 +455,17 @@ pub fn hold_case(spec: &CaseSpec, backend: &mut dyn Backend) -> HeldCase {
         Some(b) => b.as_mut(),
         None => backend,
     };
-    let run = step_lockstep(std::slice::from_ref(spec), b, &RunOptions::default(), Instant::now())
+    let run = step_lockstep(std::slice::from_ref(spec), b, &RunOptions::default())
         .ok()
-        .and_then(|(mut runs, _)| runs.pop().flatten());
+        .and_then(|mut st| st.runs.pop().flatten());
     HeldCase { run, _backend: own }
 }
 
-/// Fails every case of the batch still running with [`DynamicsError::CaseTimeout`].
-fn time_out(runs: &mut [Option<CaseRun>], errors: &mut [Option<DynamicsError>], limit_s: f64) {
-    for (r, e) in runs.iter_mut().zip(errors.iter_mut()) {
-        if let Some(c) = r.as_ref().filter(|c| c.running()) {
+/// Fails every running case whose clock ([`Stepped::clocks`]) passed `limit_s` with
+/// [`DynamicsError::CaseTimeout`]; the others go on.
+fn time_out(st: &mut Stepped, limit_s: f64) {
+    for ((r, e), clock) in st.runs.iter_mut().zip(st.errors.iter_mut()).zip(&st.clocks) {
+        if let Some(c) = r.as_ref().filter(|c| c.running() && *clock > limit_s) {
             *e = Some(DynamicsError::CaseTimeout {
                 limit_s,
                 step: c.step,

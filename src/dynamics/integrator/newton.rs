@@ -86,14 +86,26 @@ impl CaseRun {
         }
     }
 
-    /// The Reynolds queries of the journal bearings (slot order; a linear support sends none).
+    /// Reynolds fields this case asks the backend for at each Newton iteration: one
+    /// per journal bearing, none with linear bearings (`simulation.bearing_model:
+    /// linear`: the springs are evaluated here) or on linear main supports.
+    pub(super) fn fields(&self) -> usize {
+        if self.linear_bearings.is_some() {
+            0
+        } else {
+            self.model.journal_slots().count()
+        }
+    }
+
+    /// The Reynolds queries of the journal bearings (slot order; a linear support sends
+    /// none, and linear bearings send none: [`CaseRun::fields`]).
     pub(super) fn bearing_queries(&self, level: u32) -> impl Iterator<Item = BearingQuery> + '_ {
         let st = if level == 0 {
             &self.stepper
         } else {
             &self.halved[level as usize - 1]
         };
-        self.model.journal_slots().map(move |b| {
+        self.model.journal_slots().take(self.fields()).map(move |b| {
             let (ix, iy) = (12 + 2 * b, 13 + 2 * b);
             let vel = |i: usize| st.a1 * (self.y[i] - self.y_prev[i]) - self.v[i];
             BearingQuery {
@@ -113,13 +125,22 @@ impl CaseRun {
     }
 
     /// One Newton update from the backend's answers (`bearings`: those of the journal
-    /// slots, in slot order; a linear support's slot has zero film force and Jacobian).
+    /// slots, in slot order, [`CaseRun::fields`] of them; with linear bearings none, the
+    /// springs' answers computed here).
     pub(super) fn newton(
         &mut self,
         level: u32,
         bearings: &mut [Result<BearingAnswer, BearingError>],
         mesh: &MeshAnswer,
     ) {
+        let mut springs;
+        let bearings = match self.linear_bearings {
+            Some(k) => {
+                springs = self.spring_answers(k);
+                &mut springs[..self.model.journal_slots().count()]
+            }
+            None => bearings,
+        };
         let st = if level == 0 {
             &self.stepper
         } else {
@@ -133,22 +154,6 @@ impl CaseRun {
             f[i] = fm[i];
             for j in 0..12 {
                 jf[(i, j)] = -mesh.stiffness[(i, j)];
-            }
-        }
-        if let Some(k) = self.linear_bearings {
-            // Springs about the static journal positions, carrying the static loads.
-            for (b, ans) in self.model.journal_slots().zip(bearings.iter_mut()) {
-                let p0 = self.stat.journals[b];
-                let f0 = self.stat.bearing_forces[b];
-                let pos = [
-                    self.datum_b[2 * b] + self.y[12 + 2 * b],
-                    self.datum_b[2 * b + 1] + self.y[13 + 2 * b],
-                ];
-                *ans = Ok(BearingAnswer {
-                    force: [f0[0] - k * (pos[0] - p0[0]), f0[1] - k * (pos[1] - p0[1])],
-                    dfdx: [[-k, 0.0], [0.0, -k]],
-                    ..Default::default()
-                });
             }
         }
         let refresh = self.wants_jacobian();
@@ -217,6 +222,27 @@ impl CaseRun {
             self.converged = true;
             self.close_newton();
         }
+    }
+
+    /// The answers of linear bearings of stiffness `k` (N/m) at the current iterate, in
+    /// journal-slot order (the first as many as the case has journal bearings): springs
+    /// about the static journal positions, carrying the static loads.
+    fn spring_answers(&self, k: f64) -> [Result<BearingAnswer, BearingError>; 4] {
+        let mut out: [Result<BearingAnswer, BearingError>; 4] = std::array::from_fn(|_| Ok(BearingAnswer::default()));
+        for (b, ans) in self.model.journal_slots().zip(out.iter_mut()) {
+            let p0 = self.stat.journals[b];
+            let f0 = self.stat.bearing_forces[b];
+            let pos = [
+                self.datum_b[2 * b] + self.y[12 + 2 * b],
+                self.datum_b[2 * b + 1] + self.y[13 + 2 * b],
+            ];
+            *ans = Ok(BearingAnswer {
+                force: [f0[0] - k * (pos[0] - p0[0]), f0[1] - k * (pos[1] - p0[1])],
+                dfdx: [[-k, 0.0], [0.0, -k]],
+                ..Default::default()
+            });
+        }
+        out
     }
 
     /// J⁻¹ b with the last factorised Newton matrix; None when it is singular.

@@ -17,7 +17,9 @@ impl CaseRun {
     /// Retries the current step (started at the state x, v, a, time, which `finish`
     /// has not touched) as 2, 4, 8 substeps of dt/2, dt/4, dt/8 on this case alone
     /// (serial backend calls), then counts it as one completed step. `spent` is the
-    /// Newton iterations the failed lockstep attempt took.
+    /// Newton iterations the failed lockstep attempt took. A backend that fails as a
+    /// whole ([`Backend::failure`]) ends the recovery at once with
+    /// [`DynamicsError::BackendFailed`].
     pub(super) fn recover(
         &mut self,
         backend: &mut dyn Backend,
@@ -40,6 +42,10 @@ impl CaseRun {
                     self.iterate_alone(backend, slot0, level);
                 }
                 iterations += self.iterations;
+                if self.failed.as_ref().is_some_and(DynamicsError::is_infrastructure) {
+                    // The backend failed, not the step: no smaller step helps.
+                    return Err(self.failed.take().expect("checked"));
+                }
                 if !self.converged || self.failed.is_some() {
                     ok = false;
                     break;
@@ -86,6 +92,13 @@ impl CaseRun {
             }],
             &mut mesh,
         );
+        if let Some(message) = backend.failure() {
+            self.failed = Some(DynamicsError::BackendFailed {
+                backend: backend.name(),
+                message,
+            });
+            return;
+        }
         self.newton(level, &mut out, &mesh[0]);
         self.note_pressures(&out);
     }
