@@ -352,13 +352,13 @@ impl Lists {
 /// when the backend failed as a whole in a recovery: every unfinished case has then
 /// failed with [`DynamicsError::BackendFailed`] ([`give_up`]).
 fn recover_steps(st: &mut Stepped, slot0: &[usize], backend: &mut dyn Backend) -> bool {
-    for i in 0..st.runs.len() {
+    for (i, &s0) in slot0.iter().enumerate() {
         let Some(c) = st.runs[i].as_mut().filter(|c| c.step_pending()) else {
             continue;
         };
         let t = Instant::now();
         let spent = c.iterations;
-        let recovered = c.recover(backend, slot0[i], spent);
+        let recovered = c.recover(backend, s0, spent);
         st.clocks[i] += t.elapsed().as_secs_f64();
         match recovered {
             Ok(()) => {}
