@@ -624,7 +624,7 @@ fn one_slow_case_of_a_lockstep_batch_times_out_alone_and_the_others_finish() {
     // failures, never retried). A lockstep batch of 4 on the kernels' CPU twins (the
     // `twin` hook: the GPU backend's path without a GPU): a case whose set-up (50 shaft
     // elements per span) takes ≈ 9 s, one 2000× longer than the others, and two
-    // ordinary ones (≈ 0.2 s each, measured 2027-01: margins of ≈ 4× and ≈ 12× on the
+    // ordinary ones (≈ 0.2 s each, measured 2026-12-24: margins of ≈ 4× and ≈ 12× on the
     // 2.5 s limit). Each case's own clock is limited: the two slow ones time out, the
     // ordinary ones finish.
     let d = tmp("lockstep-timeout");
