@@ -82,3 +82,59 @@ fn cases_run_alone_on_the_cpu_give_the_lockstep_numbers() {
         common::assert_same_run(a, b, &format!("case {i} ({} rad/s)", a.0.speed_rad_s));
     }
 }
+
+/// The CPU backend in lockstep (as [`Lockstep`]), counting its backend calls.
+struct Counted(CpuBackend, usize);
+
+impl Backend for Counted {
+    fn name(&self) -> String {
+        self.0.name()
+    }
+    fn set_bearings(&mut self, bearings: &[Bearing]) -> Result<(), BearingError> {
+        self.0.set_bearings(bearings)
+    }
+    fn bearings(&mut self, slots: &[usize], queries: &[BearingQuery], out: &mut [Result<BearingAnswer, BearingError>]) {
+        self.0.bearings(slots, queries, out)
+    }
+    fn mesh_contact(&mut self, queries: &[MeshQuery<'_>], out: &mut [MeshAnswer]) {
+        self.1 += 1;
+        self.0.mesh_contact(queries, out)
+    }
+}
+
+#[test]
+fn cases_whose_steps_fail_together_recover_together() {
+    // Issue 26: the step-halving recovery of several cases of a lockstep batch shares
+    // its backend calls (one per Newton iteration for all the cases still iterating),
+    // where it used to retry each case alone (one call per case per iteration). Three
+    // copies of the halving case of `specs()` fail the same steps: in one batch they
+    // must take exactly the backend calls of one copy alone (before: the main steps'
+    // calls once, the recoveries' three times), and each gives the numbers of the copy
+    // alone, bit for bit (each case's recovery is the same arithmetic in the same order).
+    let halving = specs()[3].clone();
+    let run = |specs: &[CaseSpec]| {
+        let mut b = Counted(CpuBackend::new(), 0);
+        let mut out = run_batch(
+            specs,
+            &mut b,
+            &RunOptions {
+                history: true,
+                ..Default::default()
+            },
+        );
+        for (r, _) in &mut out {
+            r.wall_time_s = 0.0;
+        }
+        (out, b.1)
+    };
+    let (one, calls_one) = run(std::slice::from_ref(&halving));
+    assert!(one[0].0.halvings > 0, "the case must halve steps");
+    let (three, calls_three) = run(&[halving.clone(), halving.clone(), halving]);
+    assert_eq!(
+        calls_three, calls_one,
+        "three recoveries together take one recovery's backend calls"
+    );
+    for (i, r) in three.iter().enumerate() {
+        common::assert_same_run(r, &one[0], &format!("copy {i}"));
+    }
+}

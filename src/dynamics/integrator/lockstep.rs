@@ -149,8 +149,8 @@ fn step_lockstep(specs: &[CaseSpec], backend: &mut dyn Backend, opts: &RunOption
         }
         // gpuhost: the recovery below re-slices cases in place: forget the step's slices.
         backend.mesh_step(&[]);
-        // Close the converged steps first, then retry the others alone with halved
-        // steps (a recovered step is closed by `recover`, never by `finish(0, …)`: the
+        // Close the converged steps first, then retry the others with halved steps
+        // (a recovered step is closed by `recover_together`, never by `finish(0, …)`: the
         // full-step Φ does not apply to the last half step's S⁻¹b).
         for_each_case(&mut st.runs, |c| c.running() && c.converged, |c| c.finish(0, true));
         let share = t_step.elapsed().as_secs_f64() / running.len() as f64;
@@ -353,20 +353,39 @@ impl Lists {
 }
 
 /// After a step's lockstep iterations and the closing of its converged steps:
-/// retries the others alone with halved steps, each recovery's wall time on its
-/// case's clock; a case whose recovery fails leaves the batch with its error. False
+/// retries the others with halved steps, together (one backend call per Newton
+/// iteration for all of them, each case's numbers those of its recovery alone), the
+/// recovery's wall time shared on their clocks; a case whose recovery fails leaves the
+/// batch with its error. False
 /// when the backend failed as a whole in a recovery: every unfinished case has then
 /// failed with [`DynamicsError::BackendFailed`] ([`give_up`]).
 fn recover_steps(st: &mut Stepped, slot0: &[usize], backend: &mut dyn Backend) -> bool {
-    for (i, &s0) in slot0.iter().enumerate() {
-        let Some(c) = st.runs[i].as_mut().filter(|c| c.step_pending()) else {
-            continue;
-        };
-        let t = Instant::now();
-        let spent = c.iterations;
-        let recovered = c.recover(backend, s0, spent);
-        st.clocks[i] += t.elapsed().as_secs_f64();
-        match recovered {
+    let pending: Vec<usize> = (0..st.runs.len())
+        .filter(|&i| st.runs[i].as_ref().is_some_and(|c| c.step_pending()))
+        .collect();
+    if pending.is_empty() {
+        return true;
+    }
+    let t = Instant::now();
+    let (slots, spent): (Vec<usize>, Vec<usize>) = pending
+        .iter()
+        .map(|&i| (slot0[i], st.runs[i].as_ref().expect("pending").iterations))
+        .unzip();
+    let outcomes = {
+        let mut cases: Vec<&mut CaseRun> = st
+            .runs
+            .iter_mut()
+            .enumerate()
+            .filter(|(i, _)| pending.binary_search(i).is_ok())
+            .map(|(_, r)| r.as_mut().expect("pending"))
+            .collect();
+        super::recovery::recover_together(&mut cases, &slots, &spent, backend)
+    };
+    // The recovery's wall time, shared by the cases it recovered together.
+    let share = t.elapsed().as_secs_f64() / pending.len() as f64;
+    for (&i, outcome) in pending.iter().zip(outcomes) {
+        st.clocks[i] += share;
+        match outcome {
             Ok(()) => {}
             Err(DynamicsError::BackendFailed { backend, message }) => {
                 give_up(st, &backend, &message);
