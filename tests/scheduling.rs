@@ -2,8 +2,9 @@
 //! backend of its own (`Backend::for_one_case`), instead of in lockstep. That changes
 //! no number: the same batch run in lockstep on one shared CPU backend (a wrapper
 //! that offers no per-case backend) gives bit-identical records and histories except
-//! the wall times, including a case that halves steps (recovery alone, serial backend
-//! calls in both schedules) and a case whose config fails to build. Source of the
+//! the wall times, including a case that halves steps (its recovery the same
+//! arithmetic alone or beside other recovering cases) and a case whose config fails to
+//! build. Source of the
 //! expected values: the lockstep run itself; tolerance: none (exact equality of the
 //! serialised results).
 
