@@ -14,12 +14,29 @@ pub struct BackendArgs {
     /// GPU adapter whose name contains NAME (case-insensitive); env GEARSWEEP_ADAPTER.
     #[arg(long)]
     pub adapter: Option<String>,
+    /// Longest wait for one GPU submission (s, default 120, at most 86400): a hung
+    /// or lost device fails the batch with "did not finish" and the CPU takes over;
+    /// env GEARSWEEP_DEVICE_TIMEOUT_S.
+    #[arg(long)]
+    pub device_timeout_s: Option<f64>,
+}
+
+/// Checks `--device-timeout-s` (a number of seconds in (0, 86400]) and passes it to
+/// the GPU contexts the run opens (env `GEARSWEEP_DEVICE_TIMEOUT_S`, read at their
+/// creation); set before any thread starts work.
+pub fn apply_device_timeout(seconds: Option<f64>) -> Result<()> {
+    if let Some(s) = seconds {
+        gearsweep::gpu::parse_device_timeout("--device-timeout-s", &s.to_string())?;
+        std::env::set_var(gearsweep::gpu::TIMEOUT_ENV, s.to_string());
+    }
+    Ok(())
 }
 
 impl BackendArgs {
     /// Builds the backend through the library's one factory
     /// ([`gearsweep::backend::build_backend`]); prints the choice (and the adapter) on stderr.
     pub fn build(&self) -> Result<Box<dyn Backend>> {
+        apply_device_timeout(self.device_timeout_s)?;
         let choice: BackendChoice = match self.backend.as_str() {
             "cpu" => BackendChoice::Cpu,
             "gpu" => BackendChoice::Gpu,

@@ -38,6 +38,9 @@ pub struct Args {
     /// GPU adapter whose name contains NAME; env GEARSWEEP_ADAPTER.
     #[arg(long)]
     adapter: Option<String>,
+    /// Longest wait for one GPU submission (s, default 120, at most 86400).
+    #[arg(long)]
+    device_timeout_s: Option<f64>,
     /// Batch sizes (comma-separated).
     #[arg(long, value_delimiter = ',', default_value = "1,64,1024,8192,65536")]
     sizes: Vec<usize>,
@@ -297,6 +300,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
         }
         return Ok(ExitCode::SUCCESS);
     }
+    super::backend::apply_device_timeout(a.device_timeout_s)?;
     let kinds: Vec<&str> = match a.backend.as_str() {
         "cpu" => vec!["cpu"],
         "gpu" => vec!["gpu"],

@@ -21,6 +21,10 @@ pub struct SearchRunArgs {
     /// Backend of the dynamic runs: cpu, gpu or auto.
     #[arg(long, default_value = "auto")]
     pub backend: String,
+    /// Longest wait for one GPU submission (s, default 120, at most 86400): a hung
+    /// or lost device fails the batch and the CPU takes over.
+    #[arg(long)]
+    pub device_timeout_s: Option<f64>,
     /// No progress output.
     #[arg(long)]
     pub quiet: bool,
@@ -33,8 +37,9 @@ pub struct SearchRunArgs {
 }
 
 impl SearchRunArgs {
-    /// The backend named by `--backend`.
+    /// The backend named by `--backend` (and `--device-timeout-s` checked and applied).
     pub fn backend_choice(&self) -> Result<BackendChoice> {
+        super::backend::apply_device_timeout(self.device_timeout_s)?;
         Ok(self.backend.parse()?)
     }
 

@@ -101,6 +101,10 @@ pub struct Args {
     /// GPU adapter whose name contains NAME (case-insensitive); sets GEARSWEEP_ADAPTER.
     #[arg(long)]
     adapter: Option<String>,
+    /// Longest wait for one GPU submission (s, default 120, at most 86400): a hung
+    /// or lost device fails the batch and the CPU reruns it and runs the rest.
+    #[arg(long)]
+    device_timeout_s: Option<f64>,
     /// Cases per lockstep batch (results are fsynced per batch); the spec's, else 8 ×
     /// cores on the CPU, 4096 on the GPU (fewer where host memory is short).
     #[arg(long)]
@@ -139,6 +143,7 @@ pub struct Args {
 /// Runs `gearsweep sweep`.
 pub fn run(a: Args) -> Result<ExitCode> {
     let backend: BackendChoice = a.backend.parse()?;
+    super::backend::apply_device_timeout(a.device_timeout_s)?;
     if let Some(t) = a.case_timeout_s.filter(|t| !(t.is_finite() && *t > 0.0)) {
         anyhow::bail!("--case-timeout-s = {t}: must be a positive number of seconds");
     }

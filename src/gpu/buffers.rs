@@ -1,6 +1,6 @@
 //! The device memory of the executor: storage buffers grown on demand and reused,
-//! their usages, and the wait for a submission's read-back (bounded by
-//! [`DEVICE_TIMEOUT`]).
+//! their usages, the device timeout ([`DEVICE_TIMEOUT`], or `--device-timeout-s` /
+//! [`TIMEOUT_ENV`]) and the wait for a submission's read-back, bounded by it.
 
 use super::{GpuContext, GpuError};
 
@@ -66,8 +66,37 @@ pub(super) const STAGING: wgpu::BufferUsages = wgpu::BufferUsages::MAP_READ.unio
 /// the largest lavapipe batch measured, 65 536 cases on 2 CPU cores, took 21 s).
 pub const DEVICE_TIMEOUT: std::time::Duration = std::time::Duration::from_secs(120);
 
+/// The environment variable that overrides [`DEVICE_TIMEOUT`] (seconds; the CLI's
+/// `--device-timeout-s` sets it).
+pub const TIMEOUT_ENV: &str = "GEARSWEEP_DEVICE_TIMEOUT_S";
+
+/// Largest device timeout accepted (s): one day.
+pub const MAX_DEVICE_TIMEOUT_S: f64 = 86_400.0;
+
+/// Parses a device timeout in seconds, `key` naming where it came from (a flag or
+/// [`TIMEOUT_ENV`]): a finite number in (0, [`MAX_DEVICE_TIMEOUT_S`]].
+pub fn parse_device_timeout(key: &str, value: &str) -> Result<std::time::Duration, GpuError> {
+    match value.trim().parse::<f64>() {
+        Ok(s) if s.is_finite() && s > 0.0 && s <= MAX_DEVICE_TIMEOUT_S => Ok(std::time::Duration::from_secs_f64(s)),
+        _ => Err(GpuError::TimeoutSetting {
+            key: key.to_string(),
+            value: value.to_string(),
+            limit: MAX_DEVICE_TIMEOUT_S,
+        }),
+    }
+}
+
+/// The device timeout of a new context: [`TIMEOUT_ENV`] when set, else [`DEVICE_TIMEOUT`].
+pub fn device_timeout() -> Result<std::time::Duration, GpuError> {
+    match std::env::var(TIMEOUT_ENV) {
+        Ok(v) if !v.trim().is_empty() => parse_device_timeout(TIMEOUT_ENV, &v),
+        _ => Ok(DEVICE_TIMEOUT),
+    }
+}
+
 /// Maps the first `bytes` of each staging buffer and waits (poll) until all are ready,
-/// at most [`DEVICE_TIMEOUT`].
+/// at most the context's timeout; then returns the error the device reported meanwhile,
+/// if any (validation, out of memory, device lost: [`GpuContext::device_error`]).
 pub(super) fn map_wait(ctx: &GpuContext, bufs: &[(&wgpu::Buffer, u64)], what: &'static str) -> Result<(), GpuError> {
     let (tx, rx) = std::sync::mpsc::channel();
     let mut pending = 0;
@@ -84,18 +113,21 @@ pub(super) fn map_wait(ctx: &GpuContext, bufs: &[(&wgpu::Buffer, u64)], what: &'
     ctx.device
         .poll(wgpu::PollType::Wait {
             submission_index: None,
-            timeout: Some(DEVICE_TIMEOUT),
+            timeout: Some(ctx.timeout),
         })
         .map_err(|e| match e {
             wgpu::PollError::Timeout => GpuError::DeviceTimeout {
                 what,
-                seconds: DEVICE_TIMEOUT.as_secs_f64(),
+                seconds: ctx.timeout.as_secs_f64(),
             },
             e => GpuError::Readback {
                 what,
                 message: e.to_string(),
             },
         })?;
+    if let Some(e) = ctx.device_error() {
+        return Err(e);
+    }
     for _ in 0..pending {
         match rx.recv() {
             Ok(Ok(())) => {}
@@ -113,5 +145,5 @@ pub(super) fn map_wait(ctx: &GpuContext, bufs: &[(&wgpu::Buffer, u64)], what: &'
             }
         }
     }
-    Ok(())
+    ctx.device_error().map_or(Ok(()), Err)
 }

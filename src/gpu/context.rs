@@ -47,6 +47,11 @@ pub struct GpuContext {
     pub info: wgpu::AdapterInfo,
     /// The limits granted.
     pub limits: wgpu::Limits,
+    /// Longest wait for a submission ([`super::buffers::device_timeout`]).
+    pub timeout: std::time::Duration,
+    /// The first error the device reported outside a returned result (validation,
+    /// out of memory, device lost), kept by the handlers installed at creation.
+    errors: std::sync::Arc<std::sync::Mutex<Option<String>>>,
 }
 
 fn describe(i: &wgpu::AdapterInfo) -> String {
@@ -54,6 +59,12 @@ fn describe(i: &wgpu::AdapterInfo) -> String {
         "{} ({:?}, {:?}, driver {} {})",
         i.name, i.device_type, i.backend, i.driver, i.driver_info
     )
+}
+
+/// Keeps the first of the device's errors.
+fn record(errors: &std::sync::Mutex<Option<String>>, message: String) {
+    let mut e = errors.lock().unwrap_or_else(|p| p.into_inner());
+    e.get_or_insert(message);
 }
 
 fn rank(t: wgpu::DeviceType) -> u32 {
@@ -139,13 +150,34 @@ impl GpuContext {
             adapter: info.name.clone(),
             message: e.to_string(),
         })?;
+        let timeout = super::buffers::device_timeout()?;
+        let errors = std::sync::Arc::new(std::sync::Mutex::new(None));
+        // Errors wgpu does not return (a validation or out-of-memory error of a
+        // submission, a lost device) panic by default; kept here, they become the
+        // GpuError of the next read-back.
+        let keep = errors.clone();
+        device.on_uncaptured_error(std::sync::Arc::new(move |e: wgpu::Error| {
+            record(&keep, e.to_string());
+        }));
+        let keep = errors.clone();
+        device.set_device_lost_callback(move |reason, message| {
+            record(&keep, format!("device lost ({reason:?}): {message}"));
+        });
         eprintln!("gearsweep gpu: adapter {}", describe(&info));
         Ok(GpuContext {
             device,
             queue,
             info,
             limits,
+            timeout,
+            errors,
         })
+    }
+
+    /// The first error the device reported outside a returned result, if any.
+    pub fn device_error(&self) -> Option<GpuError> {
+        let e = self.errors.lock().unwrap_or_else(|p| p.into_inner());
+        e.clone().map(|message| GpuError::Device { message })
     }
 
     /// "name (type)" for logs and result records.

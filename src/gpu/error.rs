@@ -64,4 +64,21 @@ pub enum GpuError {
         /// The timeout (s).
         seconds: f64,
     },
+    /// The device reported an error outside a returned result (validation, out of
+    /// memory, device lost), caught by the context's handler instead of a panic.
+    #[error("the GPU device failed: {message}")]
+    Device {
+        /// wgpu's message.
+        message: String,
+    },
+    /// A device timeout setting is not a number of seconds within the limit.
+    #[error("{key} = {value}: the device timeout must be a number of seconds in (0, {limit}]")]
+    TimeoutSetting {
+        /// The flag or environment variable.
+        key: String,
+        /// The value given.
+        value: String,
+        /// The largest timeout accepted (s).
+        limit: f64,
+    },
 }

@@ -65,6 +65,9 @@ pub struct GpuKernels {
     slices_on_device: Option<usize>,
     /// Scratch of the duplicate-slot check ([`kernel_error::check_slots`]).
     slot_marks: Vec<u32>,
+    /// The device's failure (timeout, lost, validation): every later call fails with
+    /// it, as the buffers may be left mapped or pending.
+    failed: Option<String>,
     /// Stage timers since creation.
     pub timings: StageTimings,
 }
@@ -117,6 +120,7 @@ impl GpuKernels {
             binding_cap: None,
             slices_on_device: None,
             slot_marks: Vec::new(),
+            failed: None,
             timings: StageTimings::default(),
         })
     }
@@ -124,6 +128,27 @@ impl GpuKernels {
     /// The context (adapter info, limits).
     pub fn context(&self) -> &GpuContext {
         &self.ctx
+    }
+
+    /// Sets the longest wait for a submission (tests of the timeout; the CLI sets it
+    /// for new contexts with `--device-timeout-s`).
+    pub fn set_device_timeout(&mut self, timeout: std::time::Duration) {
+        self.ctx.timeout = timeout;
+    }
+
+    /// Fails when an earlier call found the device failed; else runs `f`, and keeps
+    /// its failure when it is the device's (not a batch refused by a limit or a rule).
+    fn guarded<T>(&mut self, f: impl FnOnce(&mut Self) -> Result<T, GpuError>) -> Result<T, GpuError> {
+        if let Some(m) = &self.failed {
+            return Err(GpuError::Device {
+                message: format!("unusable after an earlier failure: {m}"),
+            });
+        }
+        let r = f(self);
+        if let Err(e @ (GpuError::DeviceTimeout { .. } | GpuError::Readback { .. } | GpuError::Device { .. })) = &r {
+            self.failed = Some(e.to_string());
+        }
+        r
     }
 
     /// Caps the workgroups per dispatch below the device limit (tests of the split).
@@ -228,6 +253,24 @@ impl KernelExecutor for GpuKernels {
     }
 
     fn set_slots(&mut self, nodes: u32, slots: &[ReynoldsSlot]) -> Result<(), GpuError> {
+        self.guarded(|s| s.set_slots_now(nodes, slots))
+    }
+
+    fn fields(&mut self) -> Result<Vec<f32>, GpuError> {
+        self.guarded(Self::fields_now)
+    }
+
+    fn max_binding_bytes(&self) -> u64 {
+        self.limit()
+    }
+
+    fn run(&mut self, b: &mut KernelBatch) -> Result<(), GpuError> {
+        self.guarded(|s| s.run_now(b))
+    }
+}
+
+impl GpuKernels {
+    fn set_slots_now(&mut self, nodes: u32, slots: &[ReynoldsSlot]) -> Result<(), GpuError> {
         kernel_error::check_nodes(nodes)?;
         let limit = self.limit();
         let d = self.ctx.device.clone();
@@ -247,7 +290,7 @@ impl KernelExecutor for GpuKernels {
         Ok(())
     }
 
-    fn fields(&mut self) -> Result<Vec<f32>, GpuError> {
+    fn fields_now(&mut self) -> Result<Vec<f32>, GpuError> {
         let n = self.n_slots * self.nodes as usize;
         let bytes = (n * 4) as u64;
         let d = self.ctx.device.clone();
@@ -263,11 +306,7 @@ impl KernelExecutor for GpuKernels {
         Ok(out)
     }
 
-    fn max_binding_bytes(&self) -> u64 {
-        self.limit()
-    }
-
-    fn run(&mut self, b: &mut KernelBatch) -> Result<(), GpuError> {
+    fn run_now(&mut self, b: &mut KernelBatch) -> Result<(), GpuError> {
         let t0 = Instant::now();
         kernel_error::check_slots(&b.queries, self.n_slots, &mut self.slot_marks)?;
         let r = Recording::of(b, self.nodes, self.max_groups);

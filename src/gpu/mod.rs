@@ -14,6 +14,7 @@ mod executor_trait;
 mod pipeline;
 mod recording;
 
+pub use buffers::{device_timeout, parse_device_timeout, DEVICE_TIMEOUT, MAX_DEVICE_TIMEOUT_S, TIMEOUT_ENV};
 pub use context::{adapters, hardware_available, AdapterChoice, GpuContext};
 pub use error::GpuError;
 pub use executor::{GpuKernels, StageTimings};

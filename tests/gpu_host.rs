@@ -1,0 +1,139 @@
+//! The GPU host path (issue 26): the device timeout and the device's own errors become
+//! returned errors (never a panic) and the CPU takes over; `--device-timeout-s` is
+//! checked; `--backend auto` says what it chose and why.
+//!
+//! Like tests/gpu.rs, a test that needs an adapter FAILS when none is found, unless
+//! `GEARSWEEP_ALLOW_NO_GPU=1` (then it prints that it skipped).
+
+#[path = "common/sweepdir.rs"]
+mod sweepdir;
+
+use gearsweep::backend::{Backend, GpuBackend};
+use gearsweep::gpu::{AdapterChoice, GpuContext, GpuKernels, KernelExecutor};
+use std::process::Command;
+use sweepdir::*;
+
+/// The GPU executor, or None (and a printed skip) when GEARSWEEP_ALLOW_NO_GPU=1.
+fn gpu(test: &str) -> Option<GpuKernels> {
+    match GpuContext::new(&AdapterChoice::any()).and_then(GpuKernels::new) {
+        Ok(k) => Some(k),
+        Err(e) => {
+            if std::env::var("GEARSWEEP_ALLOW_NO_GPU").as_deref() == Ok("1") {
+                eprintln!("{test}: SKIPPED (no GPU adapter, GEARSWEEP_ALLOW_NO_GPU=1): {e}");
+                None
+            } else {
+                panic!("{test}: no GPU adapter: {e}\n(install mesa-vulkan-drivers for lavapipe, or set GEARSWEEP_ALLOW_NO_GPU=1 to skip)");
+            }
+        }
+    }
+}
+
+/// Four short paper-spur cases.
+fn short_specs() -> Vec<gearsweep::dynamics::CaseSpec> {
+    use gearsweep::config::{builtin, BuiltinRig};
+    let mut cfg = builtin(BuiltinRig::PaperSpur);
+    cfg.simulation.mesh_periods = 2;
+    cfg.simulation.output_periods = 1;
+    cfg.simulation.steps_per_mesh_period = 16;
+    let (torque, spacing) = (cfg.operating.torque_n_m, cfg.shafts.bearing_spacing_mm);
+    (0..4)
+        .map(|k| gearsweep::dynamics::CaseSpec::new(&cfg, 200.0 + 100.0 * k as f64, torque, spacing))
+        .collect()
+}
+
+/// Purpose: a device that does not finish within the timeout (here 1 ns, so every
+/// submission of lavapipe is late) fails the batch with a returned "did not finish"
+/// error marked as the machine's (infrastructure), without a panic, and the executor
+/// then refuses every later call instead of touching its pending buffers.
+#[test]
+fn a_device_timeout_is_a_returned_infrastructure_failure_and_the_device_stays_failed() {
+    let Some(mut g) = gpu("device timeout") else {
+        return;
+    };
+    g.set_device_timeout(std::time::Duration::from_nanos(1));
+    let mut gb = GpuBackend::with_executor(g);
+    let r = gearsweep::dynamics::run_batch(&short_specs(), &mut gb, &Default::default());
+    assert_eq!(r.len(), 4);
+    for (c, _) in &r {
+        assert!(c.infrastructure_failure, "{}", c.status);
+        assert!(c.status.contains("did not finish"), "{}", c.status);
+    }
+    let again = gb.executor_mut().run(&mut Default::default());
+    let e = again.expect_err("a timed-out device must stay failed").to_string();
+    assert!(
+        e.contains("unusable after an earlier failure") && e.contains("did not finish"),
+        "{e}"
+    );
+    assert!(gb.name().starts_with("gpu"));
+}
+
+/// Purpose: a sweep on a device that times out (`--device-timeout-s 0.000001`) ends
+/// cleanly: the batch is rerun on the CPU, which runs the rest, and every case has the
+/// CPU's result.
+#[test]
+fn a_sweep_whose_device_times_out_is_finished_by_the_cpu() {
+    if gpu("sweep device timeout").is_none() {
+        return;
+    }
+    let d = tmp("device-timeout");
+    let spec = write_spec(&d, "spec.json", &tiny_grid(2));
+    let full = d.join("cpu");
+    let o = sweep(&spec, &full, &["--batch-size", "2", "--quiet"]);
+    assert_eq!(o.status.code(), Some(0), "{}", err(&o));
+    let out = d.join("gpu");
+    let o = sweep(
+        &spec,
+        &out,
+        &[
+            "--backend",
+            "gpu",
+            "--device-timeout-s",
+            "0.000001",
+            "--batch-size",
+            "2",
+        ],
+    );
+    let e = err(&o);
+    assert_eq!(o.status.code(), Some(0), "{e}");
+    assert!(e.contains("failed mid-batch") && e.contains("did not finish"), "{e}");
+    let recs = records(&out);
+    assert_eq!(recs.len(), 4);
+    assert!(recs.iter().all(|r| r["status"] == "ok"), "{recs:?}");
+    assert!(recs.iter().all(|r| r["backend"].as_str().unwrap().starts_with("cpu")));
+    assert_eq!(case_set(&out), case_set(&full));
+}
+
+/// Purpose: a device timeout outside (0, 86400] s, on the flag or in the environment,
+/// is refused with the flag (or variable), the value and the limit.
+#[test]
+fn a_device_timeout_out_of_range_is_refused_with_the_flag_the_value_and_the_limit() {
+    for (cmd, v) in [("run", "0"), ("run", "-2"), ("sweep", "100000"), ("calibrate", "0")] {
+        let spec: &[&str] = if cmd == "calibrate" { &["missing.json"] } else { &[] };
+        let o = Command::new(BIN)
+            .arg(cmd)
+            .args(spec)
+            .args(["--device-timeout-s", v, "--backend", "gpu"])
+            .output()
+            .unwrap();
+        let e = err(&o);
+        assert_ne!(o.status.code(), Some(0), "{cmd} {v}: {e}");
+        assert!(
+            e.contains("--device-timeout-s") && e.contains(v) && e.contains("86400"),
+            "{cmd} {v}: {e}"
+        );
+    }
+    if gpu("device timeout env").is_none() {
+        return;
+    }
+    let o = Command::new(BIN)
+        .args(["run", "--backend", "gpu"])
+        .env("GEARSWEEP_DEVICE_TIMEOUT_S", "soon")
+        .output()
+        .unwrap();
+    let e = err(&o);
+    assert_ne!(o.status.code(), Some(0), "{e}");
+    assert!(
+        e.contains("GEARSWEEP_DEVICE_TIMEOUT_S") && e.contains("soon") && e.contains("86400"),
+        "{e}"
+    );
+}
