@@ -137,3 +137,53 @@ fn a_device_timeout_out_of_range_is_refused_with_the_flag_the_value_and_the_limi
         "{e}"
     );
 }
+
+/// Purpose: `--backend auto` says once on stderr which backend it chose and why (here,
+/// with lavapipe only, the CPU because only software adapters were found; with a
+/// hardware GPU the adapter), and records that sentence in the results' backend
+/// record: `run --json` (`backend_choice`), a sweep's manifest.json, a speed sweep's
+/// backend.json; the existing `backend` keys are kept.
+#[test]
+fn backend_auto_says_what_it_chose_and_why_on_stderr_and_in_the_backend_record() {
+    let hardware = gearsweep::gpu::hardware_available();
+    let check = |why: &str| {
+        if hardware {
+            assert!(why.starts_with("auto chose gpu: hardware adapter"), "{why}");
+        } else {
+            assert!(why.starts_with("auto chose cpu: "), "{why}");
+            assert!(
+                why.contains("no GPU adapter") || why.contains("only software adapters"),
+                "{why}"
+            );
+        }
+    };
+    let o = Command::new(BIN)
+        .args(["run", "--backend", "auto", "--mesh-periods", "2", "--json"])
+        .env_remove("GEARSWEEP_ADAPTER")
+        .env_remove("WGPU_ADAPTER_NAME")
+        .output()
+        .unwrap();
+    let e = err(&o);
+    assert_eq!(o.status.code(), Some(0), "{e}");
+    assert_eq!(e.matches("backend auto chose").count(), 1, "{e}");
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(v["backend"].is_string());
+    check(v["backend_choice"].as_str().unwrap());
+    assert!(e.contains(v["backend_choice"].as_str().unwrap()), "{e}");
+
+    let d = tmp("auto-choice");
+    let spec = write_spec(&d, "spec.json", &tiny_grid(1));
+    let out = d.join("run");
+    let o = sweep_cmd(&spec, &out, &["--backend", "auto", "--quiet"])
+        .env_remove("GEARSWEEP_ADAPTER")
+        .env_remove("WGPU_ADAPTER_NAME")
+        .output()
+        .unwrap();
+    let e = err(&o);
+    assert_eq!(o.status.code(), Some(0), "{e}");
+    assert_eq!(e.matches("backend auto chose").count(), 1, "{e}");
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("manifest.json")).unwrap()).unwrap();
+    assert!(m["backend"].is_string());
+    check(m["backend_choice"].as_str().unwrap());
+}

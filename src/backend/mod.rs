@@ -17,7 +17,7 @@ pub mod reynolds_pack;
 
 pub use crate::batch::{BearingAnswer, BearingQuery, MeshAnswer, MeshQuery};
 pub use crate::gpu::hardware_available;
-pub use factory::{build as build_backend, BackendChoice};
+pub use factory::{build as build_backend, build_explained as build_backend_explained, BackendChoice};
 
 mod batch_backend;
 mod batch_evaluate;

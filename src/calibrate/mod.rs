@@ -21,7 +21,6 @@ pub use error::CalibrateError;
 pub use spec::{Calibration, CalibrationSpec};
 
 use crate::search::{CandidateLog, DifferentialEvolution, Evaluation, LoggedCandidate, Optimizer};
-use crate::sweep::make_backend;
 use crate::sweep::progress::Progress;
 use evaluate::{dynamic_generation, dynamic_outcome, modal_generation, RunUp, TargetOutcome};
 use serde::{Deserialize, Serialize};
@@ -278,7 +277,7 @@ pub fn run(
     let faults = crate::sweep::faults::Faults::from_env();
     let mut backend = match (opts.backend, faults.lossy_backend()) {
         (crate::backend::BackendChoice::Gpu | crate::backend::BackendChoice::Auto, Some(b)) => b,
-        _ => make_backend(opts.backend)?,
+        _ => crate::sweep::make_backend_logged(opts.backend)?,
     };
     let mut backend_name = backend.name();
     let s = &cal.spec.search;

@@ -2,7 +2,7 @@
 //! and `bench`.
 
 use anyhow::{bail, Context, Result};
-use gearsweep::backend::{build_backend, Backend, BackendChoice};
+use gearsweep::backend::{build_backend_explained, Backend, BackendChoice};
 
 /// Backend selection arguments.
 #[derive(Debug, Clone, clap::Args)]
@@ -34,8 +34,10 @@ pub fn apply_device_timeout(seconds: Option<f64>) -> Result<()> {
 
 impl BackendArgs {
     /// Builds the backend through the library's one factory
-    /// ([`gearsweep::backend::build_backend`]); prints the choice (and the adapter) on stderr.
-    pub fn build(&self) -> Result<Box<dyn Backend>> {
+    /// ([`gearsweep::backend::build_backend_explained`]); prints the choice (and the
+    /// adapter; for `auto` why) on stderr. Returns the backend and the factory's
+    /// sentence saying which it chose and why.
+    pub fn build(&self) -> Result<(Box<dyn Backend>, String)> {
         apply_device_timeout(self.device_timeout_s)?;
         let choice: BackendChoice = match self.backend.as_str() {
             "cpu" => BackendChoice::Cpu,
@@ -43,11 +45,12 @@ impl BackendArgs {
             "auto" => BackendChoice::Auto,
             other => bail!("--backend {other}: expected cpu, gpu or auto"),
         };
-        let b = build_backend(choice, self.adapter.clone()).with_context(|| format!("--backend {}", self.backend))?;
-        if choice == BackendChoice::Auto && b.name().starts_with("cpu") {
-            eprintln!("backend auto: no hardware GPU adapter, using cpu");
+        let (b, why) = build_backend_explained(choice, self.adapter.clone())
+            .with_context(|| format!("--backend {}", self.backend))?;
+        if choice == BackendChoice::Auto {
+            eprintln!("backend {why}");
         }
         eprintln!("backend: {}", b.name());
-        Ok(b)
+        Ok((b, why))
     }
 }

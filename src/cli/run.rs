@@ -43,7 +43,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
     let speed = a.speed_rad_s.unwrap_or(cfg.operating.speed_rad_s);
     let torque = a.torque_n_m.unwrap_or(cfg.operating.torque_n_m);
     let spacing = super::spacing_flag(&cfg, a.spacing_mm)?;
-    let mut backend = a.backend.build()?;
+    let (mut backend, why) = a.backend.build()?;
     let spec = CaseSpec::new(&cfg, speed, torque, spacing);
     super::validate_with_flags(
         &spec.config,
@@ -95,6 +95,10 @@ pub fn run(a: Args) -> Result<ExitCode> {
         let mut v = serde_json::to_value(&r)?;
         if let Some(m) = v.as_object_mut() {
             m.insert("backend".into(), serde_json::Value::String(backend.name()));
+            if a.backend.backend == "auto" {
+                // Which backend auto chose and why (the default output keeps its keys).
+                m.insert("backend_choice".into(), serde_json::Value::String(why));
+            }
         }
         super::print_json(&v)?;
     } else {

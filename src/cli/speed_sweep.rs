@@ -52,7 +52,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
         .map_err(|e| anyhow::anyhow!("--from {} --to {} --step {}: {e}", a.from, a.to, a.step))?;
     let torque = a.torque_n_m.unwrap_or(cfg.operating.torque_n_m);
     let spacing = super::spacing_flag(&cfg, a.spacing_mm)?;
-    let mut backend = a.backend.build()?;
+    let (mut backend, why) = a.backend.build()?;
     let flags = [
         ("operating.speed_rad_s", "--from", true),
         ("operating.torque_n_m", "--torque-n-m", a.torque_n_m.is_some()),
@@ -107,7 +107,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
     // The backend (and GPU adapter) that produced the results.
     std::fs::write(
         a.out.join("backend.json"),
-        serde_json::to_string_pretty(&serde_json::json!({ "backend": backend.name() }))?,
+        serde_json::to_string_pretty(&serde_json::json!({ "backend": backend.name(), "backend_choice": why }))?,
     )?;
     if !a.no_plots {
         let ctx = super::figures::FigureContext {

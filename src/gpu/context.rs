@@ -102,6 +102,26 @@ pub fn hardware_available() -> bool {
     adapters().iter().any(|i| i.device_type != wgpu::DeviceType::Cpu)
 }
 
+/// What `auto` finds: `Ok` with the best hardware adapter with compute shaders
+/// ("name (type, backend)"), else `Err` with why there is none ("no GPU adapter
+/// found", or the software adapters found and that they do not count).
+pub fn auto_probe() -> Result<String, String> {
+    let all = adapters();
+    let short = |i: &wgpu::AdapterInfo| format!("{} ({:?}, {:?})", i.name, i.device_type, i.backend);
+    match all
+        .iter()
+        .filter(|i| i.device_type != wgpu::DeviceType::Cpu)
+        .min_by_key(|i| rank(i.device_type))
+    {
+        Some(i) => Ok(short(i)),
+        None if all.is_empty() => Err("no GPU adapter found".into()),
+        None => Err(format!(
+            "only software adapters found ({}), which auto does not count",
+            all.iter().map(short).collect::<Vec<_>>().join("; ")
+        )),
+    }
+}
+
 impl GpuContext {
     /// Chooses an adapter and opens a device on it.
     pub fn new(choice: &AdapterChoice) -> Result<Self, GpuError> {

@@ -15,7 +15,7 @@ mod pipeline;
 mod recording;
 
 pub use buffers::{device_timeout, parse_device_timeout, DEVICE_TIMEOUT, MAX_DEVICE_TIMEOUT_S, TIMEOUT_ENV};
-pub use context::{adapters, hardware_available, AdapterChoice, GpuContext};
+pub use context::{adapters, auto_probe, hardware_available, AdapterChoice, GpuContext};
 pub use error::GpuError;
 pub use executor::{GpuKernels, StageTimings};
 pub use executor_trait::KernelExecutor;

@@ -29,3 +29,22 @@ pub fn make_backend(choice: BackendChoice) -> Result<Box<dyn Backend>, SweepErro
         reason: e.to_string(),
     })
 }
+
+/// [`make_backend`] with the factory's sentence saying which backend it chose and why
+/// ([`crate::backend::build_backend_explained`]).
+pub fn make_backend_explained(choice: BackendChoice) -> Result<(Box<dyn Backend>, String), SweepError> {
+    crate::backend::build_backend_explained(choice, None).map_err(|e| SweepError::Backend {
+        name: "gpu".into(),
+        reason: e.to_string(),
+    })
+}
+
+/// [`make_backend`] that says on stderr, for `auto`, which backend it chose and why
+/// (calibrations and optimisations: once per run).
+pub fn make_backend_logged(choice: BackendChoice) -> Result<Box<dyn Backend>, SweepError> {
+    let (b, why) = make_backend_explained(choice)?;
+    if choice == BackendChoice::Auto {
+        eprintln!("backend {why}");
+    }
+    Ok(b)
+}

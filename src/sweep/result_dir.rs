@@ -37,6 +37,10 @@ pub struct Manifest {
     pub shard: Option<Shard>,
     /// Backend name and adapter.
     pub backend: String,
+    /// Which backend the factory chose and why (`--backend auto`: the adapter, or why
+    /// not the GPU); absent in directories written before it was recorded.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub backend_choice: Option<String>,
     /// Creation time (s since the Unix epoch).
     pub created_unix_s: u64,
     /// For a merged directory: the directories merged.
@@ -81,11 +85,19 @@ impl Manifest {
 }
 
 /// Opens the result directory `dir` for a run of `sweep` (its `shard`): a directory
-/// without a manifest gets a fresh one (backend `backend`; refused if it has results
+/// without a manifest gets a fresh one (backend `backend`, chosen for the reason
+/// `backend_choice`; refused if it has results
 /// but no manifest); one with a manifest is accepted with `resume`, the same spec hash
 /// (else the differing keys are named) and the same shard. Returns whether the
 /// directory held a sweep already (a resume).
-pub fn open(dir: &Path, sweep: &Sweep, shard: Option<Shard>, resume: bool, backend: &str) -> Result<bool, SweepError> {
+pub fn open(
+    dir: &Path,
+    sweep: &Sweep,
+    shard: Option<Shard>,
+    resume: bool,
+    backend: &str,
+    backend_choice: &str,
+) -> Result<bool, SweepError> {
     let results = dir.join(RESULTS);
     if !dir.join(MANIFEST).exists() {
         if results.exists() && std::fs::metadata(&results).is_ok_and(|m| m.len() > 0) {
@@ -101,6 +113,7 @@ pub fn open(dir: &Path, sweep: &Sweep, shard: Option<Shard>, resume: bool, backe
             cases: sweep.count,
             shard,
             backend: backend.to_string(),
+            backend_choice: Some(backend_choice.to_string()),
             created_unix_s: std::time::SystemTime::now()
                 .duration_since(std::time::UNIX_EPOCH)
                 .map_or(0, |d| d.as_secs()),

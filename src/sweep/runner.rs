@@ -161,16 +161,21 @@ impl SweepRunner<'_> {
         let t0 = Instant::now();
         let dir = &self.dir;
         let faults = super::faults::Faults::from_env();
-        let mut backend = match (self.backend, faults.lossy_backend()) {
-            (BackendChoice::Gpu | BackendChoice::Auto, Some(b)) => b,
-            _ => make_backend(self.backend)?,
+        let (mut backend, why) = match (self.backend, faults.lossy_backend()) {
+            (BackendChoice::Gpu | BackendChoice::Auto, Some(b)) => {
+                (b, format!("test backend of {}", super::faults::ENV))
+            }
+            _ => super::backend_choice::make_backend_explained(self.backend)?,
         };
+        if self.backend == BackendChoice::Auto {
+            eprintln!("backend {why}");
+        }
         let mut backend_name = backend.name();
         std::fs::create_dir_all(dir).map_err(|e| SweepError::io(dir, e))?;
         let _lock = DirLock::acquire(dir, "a sweep")?;
         let results_path = dir.join(RESULTS);
         let mut resumed = Resumed::default();
-        if super::result_dir::open(dir, self.sweep, self.shard, self.resume, &backend_name)
+        if super::result_dir::open(dir, self.sweep, self.shard, self.resume, &backend_name, &why)
             .map_err(|e| no_space(e, dir, 0))?
         {
             resumed = self.resume_results(&results_path)?;

@@ -34,6 +34,7 @@ pub fn write_shard(spec: &Value, dir: &Path, shard: Option<(usize, usize)>) -> u
         cases: sweep.count,
         shard,
         backend: "cpu (synthetic)".into(),
+        backend_choice: None,
         created_unix_s: 0,
         merged_from: Vec::new(),
         spec: sweep.spec.clone(),
