@@ -141,8 +141,9 @@ fn a_device_timeout_out_of_range_is_refused_with_the_flag_the_value_and_the_limi
 /// Purpose: `--backend auto` says once on stderr which backend it chose and why (here,
 /// with lavapipe only, the CPU because only software adapters were found; with a
 /// hardware GPU the adapter), and records that sentence in the results' backend
-/// record: `run --json` (`backend_choice`), a sweep's manifest.json, a speed sweep's
-/// backend.json; the existing `backend` keys are kept.
+/// record: `run --json` (`backend_choice`) and a sweep's manifest.json (the speed
+/// sweep's backend.json gets the same key, untested here); the existing `backend`
+/// keys are kept.
 #[test]
 fn backend_auto_says_what_it_chose_and_why_on_stderr_and_in_the_backend_record() {
     let hardware = gearsweep::gpu::hardware_available();
