@@ -188,3 +188,30 @@ fn backend_auto_says_what_it_chose_and_why_on_stderr_and_in_the_backend_record()
     assert!(m["backend"].is_string());
     check(m["backend_choice"].as_str().unwrap());
 }
+
+/// Purpose: the cases one submission holds are derived from the adapter's limits
+/// (`max_storage_buffer_binding_size`, `max_buffer_size`) and the per-case bytes of
+/// each buffer: on this adapter at least 1, every buffer of that many cases within
+/// the limit, and one case more overflowing some buffer.
+#[test]
+fn the_cases_per_submission_follow_the_adapters_limits() {
+    let Some(g) = gpu("cases per submission") else {
+        return;
+    };
+    use gearsweep::gpu::{buffer_limit, max_cases_per_submission, per_case_bytes};
+    let limits = &g.context().limits;
+    let limit = buffer_limit(limits);
+    assert!(limit <= limits.max_storage_buffer_binding_size && limit <= limits.max_buffer_size);
+    let per_case = per_case_bytes(4, gearsweep::bearing::DEFAULT_NODES, 120, false);
+    assert_eq!(per_case.len(), 8);
+    assert!(per_case.iter().all(|(_, b)| *b > 0), "{per_case:?}");
+    let n = max_cases_per_submission(limit, &per_case);
+    assert_eq!(n, g.max_cases_per_submission(4, gearsweep::bearing::DEFAULT_NODES, 120));
+    eprintln!("cases per submission: {n} (buffer limit {limit} B, per case {per_case:?})");
+    assert!(n >= 1);
+    assert!(per_case.iter().all(|(_, b)| n * b <= limit));
+    assert!(per_case.iter().any(|(_, b)| (n + 1) * b > limit));
+    // Per-slice outputs, when asked, are one more buffer and never raise the figure.
+    let with_slices = per_case_bytes(4, gearsweep::bearing::DEFAULT_NODES, 120, true);
+    assert!(max_cases_per_submission(limit, &with_slices) <= n);
+}

@@ -117,6 +117,9 @@ pub struct Row {
     case_step_dispatch_wait_us: f64,
     case_step_readback_us: f64,
     case_step_cpu_share_us: f64,
+    /// GPU only: the most paper-spur cases (4 bearings, one mesh) one submission holds
+    /// on this adapter, from its buffer limits and the per-case bytes of each buffer.
+    max_cases_per_submission: Option<u64>,
 }
 
 /// The GPU backend's counters (executor stages, host packing).
@@ -271,7 +274,22 @@ fn bench_one<B: Backend + ?Sized>(
         case_step_dispatch_wait_us: 1e6 * per_step(&|c| c.0.dispatch_s),
         case_step_readback_us: 1e6 * per_step(&|c| c.0.readback_s),
         case_step_cpu_share_us: 1e6 * per_step(&|c| cpu_share(&c.1)),
+        max_cases_per_submission: None,
     })
+}
+
+/// The most paper-spur cases (its 4 bearings on the default grid, its mesh's slices
+/// at ξ = 0.3) one submission holds on `g`'s device; printed on stderr with the limit.
+fn max_cases_per_submission(g: &gearsweep::gpu::GpuKernels) -> u64 {
+    let cfg = gearsweep::config::builtin(gearsweep::config::BuiltinRig::PaperSpur);
+    let slices = MeshModel::new(&cfg, cfg.operating.torque_n_m).map_or(0, |m| m.slices_at(0.3).len());
+    let nodes = gearsweep::bearing::DEFAULT_NODES;
+    let n = g.max_cases_per_submission(4, nodes, slices);
+    let limit = gearsweep::gpu::buffer_limit(&g.context().limits);
+    eprintln!(
+        "gpu: at most {n} paper-spur cases per submission (4 bearings × {nodes} nodes, {slices} mesh slices; buffer limit {limit} B)"
+    );
+    n
 }
 
 /// Runs `gearsweep bench`.
@@ -320,6 +338,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
                 allow_software: true,
             })?),
         };
+        let max_cases = gpu.as_ref().map(|g| max_cases_per_submission(g.executor()));
         let mut sweep_rate = (f64::NAN, f64::NAN);
         if a.sweep_cases > 0 {
             let b: &mut dyn Backend = match gpu.as_mut() {
@@ -386,6 +405,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
                     row.adapter
                 );
             }
+            row.max_cases_per_submission = max_cases;
             rows.push(row);
         }
     }

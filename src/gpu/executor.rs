@@ -130,6 +130,15 @@ impl GpuKernels {
         &self.ctx
     }
 
+    /// The most cases of `bearings` bearings (on `nodes` nodes) and one mesh of
+    /// `slices` slices one submission holds on this device, without per-slice outputs
+    /// (the dynamics' path; [`super::max_cases_per_submission`] at this executor's
+    /// buffer limit).
+    pub fn max_cases_per_submission(&self, bearings: usize, nodes: usize, slices: usize) -> u64 {
+        let per_case = super::per_case_bytes(bearings, nodes, slices, false);
+        super::max_cases_per_submission(self.limit(), &per_case)
+    }
+
     /// Sets the longest wait for a submission (tests of the timeout; the CLI sets it
     /// for new contexts with `--device-timeout-s`).
     pub fn set_device_timeout(&mut self, timeout: std::time::Duration) {

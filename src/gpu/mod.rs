@@ -7,6 +7,7 @@
 //! is what the batch backend drives, implemented here by the device and the twins.
 
 mod buffers;
+mod capacity;
 mod context;
 mod error;
 mod executor;
@@ -15,6 +16,7 @@ mod pipeline;
 mod recording;
 
 pub use buffers::{device_timeout, parse_device_timeout, DEVICE_TIMEOUT, MAX_DEVICE_TIMEOUT_S, TIMEOUT_ENV};
+pub use capacity::{buffer_limit, max_cases_per_submission, per_case_bytes};
 pub use context::{adapters, auto_probe, hardware_available, AdapterChoice, GpuContext};
 pub use error::GpuError;
 pub use executor::{GpuKernels, StageTimings};
