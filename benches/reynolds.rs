@@ -66,7 +66,10 @@ fn bench(c: &mut Criterion) {
     g.bench_function(format!("jfo2d_warm_solve_{nt}x{nz}"), |b| {
         b.iter(|| {
             k += 1;
-            black_box(f2.solve(black_box(&journal(k)), omega, mu, Squeeze::QuasiStatic).unwrap())
+            black_box(
+                f2.solve(black_box(&journal(k)), omega, mu, Squeeze::QuasiStatic)
+                    .unwrap(),
+            )
         })
     });
     g.bench_function(format!("jfo2d_warm_solve_and_tangent_{nt}x{nz}"), |b| {
