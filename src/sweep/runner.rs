@@ -421,8 +421,12 @@ pub fn batch_with_cpu_fallback(
     };
     let reason = match make_backend(BackendChoice::Cpu) {
         Ok(cpu) => {
+            // The reason without its own "backend X failed: " (the line names X once).
+            let why = reason
+                .strip_prefix(&format!("backend {backend_name} failed: "))
+                .unwrap_or(&reason);
             eprintln!(
-                "  backend {backend_name} failed mid-batch ({reason}): rerunning the batch's {} cases on the CPU, which runs the rest of {run}",
+                "  backend {backend_name} failed mid-batch ({why}): rerunning the batch's {} cases on the CPU, which runs the rest of {run}",
                 lost.len()
             );
             *backend = cpu;
