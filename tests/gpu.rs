@@ -26,11 +26,14 @@ use gearsweep::backend::{Backend, BearingQuery, CpuBackend, GpuBackend, MeshQuer
 use gearsweep::bearing::{Bearing, Method, ReynoldsSolver, DEFAULT_NODES};
 use gearsweep::gear::{MeshModel, Slice, Vec12};
 use gearsweep::gpu::KernelExecutor;
-use gearsweep::gpu::{AdapterChoice, GpuContext, GpuKernels};
 use gearsweep::kernels::mesh_contact::{self as mk, MeshCase, MeshSlice};
 use gearsweep::kernels::reynolds::{self as rk, ReynoldsQuery, ReynoldsSlot};
 use gearsweep::kernels::{KernelBatch, TwinKernels};
 use std::f64::consts::PI;
+
+#[path = "common/gpu_adapter.rs"]
+mod gpu_adapter;
+use gpu_adapter::gpu;
 
 // ---------------------------------------------------------------- tolerances
 /// Twin vs f64 reference, force: |ΔF| ≤ tol·|F| + 1e-6·F_scale. The f32 PCR solve of
@@ -77,21 +80,6 @@ impl Rng {
             1.0
         } else {
             -1.0
-        }
-    }
-}
-
-/// The GPU executor, or None (and a printed skip) when GEARSWEEP_ALLOW_NO_GPU=1.
-fn gpu(test: &str) -> Option<GpuKernels> {
-    match GpuContext::new(&AdapterChoice::any()).and_then(GpuKernels::new) {
-        Ok(k) => Some(k),
-        Err(e) => {
-            if std::env::var("GEARSWEEP_ALLOW_NO_GPU").as_deref() == Ok("1") {
-                eprintln!("{test}: SKIPPED (no GPU adapter, GEARSWEEP_ALLOW_NO_GPU=1): {e}");
-                None
-            } else {
-                panic!("{test}: no GPU adapter: {e}\n(install mesa-vulkan-drivers for lavapipe, or set GEARSWEEP_ALLOW_NO_GPU=1 to skip)");
-            }
         }
     }
 }

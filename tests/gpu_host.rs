@@ -5,28 +5,16 @@
 //! Like tests/gpu.rs, a test that needs an adapter FAILS when none is found, unless
 //! `GEARSWEEP_ALLOW_NO_GPU=1` (then it prints that it skipped).
 
+#[path = "common/gpu_adapter.rs"]
+mod gpu_adapter;
 #[path = "common/sweepdir.rs"]
 mod sweepdir;
 
 use gearsweep::backend::{Backend, GpuBackend};
-use gearsweep::gpu::{AdapterChoice, GpuContext, GpuKernels, KernelExecutor};
+use gearsweep::gpu::KernelExecutor;
+use gpu_adapter::gpu;
 use std::process::Command;
 use sweepdir::*;
-
-/// The GPU executor, or None (and a printed skip) when GEARSWEEP_ALLOW_NO_GPU=1.
-fn gpu(test: &str) -> Option<GpuKernels> {
-    match GpuContext::new(&AdapterChoice::any()).and_then(GpuKernels::new) {
-        Ok(k) => Some(k),
-        Err(e) => {
-            if std::env::var("GEARSWEEP_ALLOW_NO_GPU").as_deref() == Ok("1") {
-                eprintln!("{test}: SKIPPED (no GPU adapter, GEARSWEEP_ALLOW_NO_GPU=1): {e}");
-                None
-            } else {
-                panic!("{test}: no GPU adapter: {e}\n(install mesa-vulkan-drivers for lavapipe, or set GEARSWEEP_ALLOW_NO_GPU=1 to skip)");
-            }
-        }
-    }
-}
 
 /// Four short paper-spur cases.
 fn short_specs() -> Vec<gearsweep::dynamics::CaseSpec> {

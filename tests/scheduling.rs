@@ -16,8 +16,9 @@ use gearsweep::config::{builtin, BuiltinRig};
 use gearsweep::dynamics::{run_batch, CaseResult, CaseSpec, HistoryRow, RunOptions};
 
 /// The CPU backend behind the trait's defaults: no per-case backend, so `run_batch`
-/// runs the batch in lockstep on it.
-struct Lockstep(CpuBackend);
+/// runs the batch in lockstep on it; it counts its backend calls (mesh evaluations,
+/// one per call of the integrator).
+struct Lockstep(CpuBackend, usize);
 
 impl Backend for Lockstep {
     fn name(&self) -> String {
@@ -30,6 +31,7 @@ impl Backend for Lockstep {
         self.0.bearings(slots, queries, out)
     }
     fn mesh_contact(&mut self, queries: &[MeshQuery<'_>], out: &mut [MeshAnswer]) {
+        self.1 += 1;
         self.0.mesh_contact(queries, out)
     }
 }
@@ -73,7 +75,7 @@ fn run(backend: &mut dyn Backend) -> Vec<(CaseResult, Vec<HistoryRow>)> {
 #[test]
 fn cases_run_alone_on_the_cpu_give_the_lockstep_numbers() {
     assert!(CpuBackend::new().for_one_case().is_some());
-    let lockstep = run(&mut Lockstep(CpuBackend::new()));
+    let lockstep = run(&mut Lockstep(CpuBackend::new(), 0));
     let alone = run(&mut CpuBackend::new());
     assert_eq!(lockstep.len(), alone.len());
     assert!(lockstep[3].0.halvings > 0, "the 4th case must halve steps");
@@ -81,25 +83,6 @@ fn cases_run_alone_on_the_cpu_give_the_lockstep_numbers() {
     assert!(lockstep[4].0.status.starts_with("failed"), "{}", lockstep[4].0.status);
     for (i, (a, b)) in lockstep.iter().zip(&alone).enumerate() {
         common::assert_same_run(a, b, &format!("case {i} ({} rad/s)", a.0.speed_rad_s));
-    }
-}
-
-/// The CPU backend in lockstep (as [`Lockstep`]), counting its backend calls.
-struct Counted(CpuBackend, usize);
-
-impl Backend for Counted {
-    fn name(&self) -> String {
-        self.0.name()
-    }
-    fn set_bearings(&mut self, bearings: &[Bearing]) -> Result<(), BearingError> {
-        self.0.set_bearings(bearings)
-    }
-    fn bearings(&mut self, slots: &[usize], queries: &[BearingQuery], out: &mut [Result<BearingAnswer, BearingError>]) {
-        self.0.bearings(slots, queries, out)
-    }
-    fn mesh_contact(&mut self, queries: &[MeshQuery<'_>], out: &mut [MeshAnswer]) {
-        self.1 += 1;
-        self.0.mesh_contact(queries, out)
     }
 }
 
@@ -114,7 +97,7 @@ fn cases_whose_steps_fail_together_recover_together() {
     // alone, bit for bit (each case's recovery is the same arithmetic in the same order).
     let halving = specs()[3].clone();
     let run = |specs: &[CaseSpec]| {
-        let mut b = Counted(CpuBackend::new(), 0);
+        let mut b = Lockstep(CpuBackend::new(), 0);
         let mut out = run_batch(
             specs,
             &mut b,
