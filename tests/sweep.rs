@@ -587,10 +587,17 @@ fn kill_and_resume_gives_the_uninterrupted_cases() {
     let o = sweep(&spec, &cut, &["--resume"]);
     assert_eq!(o.status.code(), Some(0));
     assert_eq!(case_set(&cut), want);
-    // Two processes never run in one directory: a second one is refused at once.
+    // Two processes never run in one directory: a second one is refused at once. The
+    // first runs cases of 4000 mesh periods (seconds each; it is killed below), so it
+    // still holds its lock when the second starts, however fast the machine.
+    let long_dir = d.join("long-spec");
+    std::fs::create_dir_all(&long_dir).unwrap();
+    let mut long = grid_spec(7);
+    long["set"]["simulation.mesh_periods"] = json!(4000);
+    let long_spec = write_spec(&long_dir, &long);
     let mut first = Command::new(BIN)
         .arg("sweep")
-        .arg(&spec)
+        .arg(&long_spec)
         .arg("--out")
         .arg(d.join("locked"))
         .args(["--backend", "cpu", "--quiet"])
@@ -602,7 +609,7 @@ fn kill_and_resume_gives_the_uninterrupted_cases() {
         std::thread::sleep(Duration::from_millis(10));
     }
     std::thread::sleep(Duration::from_millis(200));
-    let o = sweep(&spec, &d.join("locked"), &["--resume"]);
+    let o = sweep(&long_spec, &d.join("locked"), &["--resume"]);
     first.kill().unwrap();
     first.wait().unwrap();
     assert_eq!(o.status.code(), Some(2));
