@@ -1,18 +1,27 @@
 //! The multi-core CPU backend: the f64 reference Reynolds solvers (analytic tangent,
-//! else forward differences for the Jacobian) and the mesh contact by contact line.
+//! else forward differences for the Jacobian), the 2-D mass-conserving film of the
+//! bearings that ask for it (`bearings.*.model: jfo_2d`, its tangent by central
+//! differences) and the mesh contact by contact line.
 
 use super::{Backend, BearingAnswer, BearingQuery, MeshAnswer, MeshQuery};
-use crate::bearing::{Bearing, BearingError, ReynoldsSolver, DEFAULT_NODES};
+use crate::bearing::{Bearing, BearingError, FilmForce, Journal, MassConservingFilm, ReynoldsSolver, DEFAULT_NODES};
+use crate::config::FilmModel;
 use crate::gear::MeshModel;
 use rayon::prelude::*;
 
-/// A bearing slot: the solver owning the warm field and a scratch solver for
-/// forward-difference Jacobians where the analytic tangent is not available (so they
-/// never disturb the warm start).
+/// A bearing slot of the film model its bearing asks for.
 #[derive(Debug, Clone)]
-struct Slot {
-    base: ReynoldsSolver,
-    scratch: ReynoldsSolver,
+enum Slot {
+    /// The Rhode–Li solver owning the warm field and a scratch solver for
+    /// forward-difference Jacobians where the analytic tangent is not available (so
+    /// they never disturb the warm start).
+    RhodeLi {
+        base: ReynoldsSolver,
+        scratch: ReynoldsSolver,
+    },
+    /// The 2-D mass-conserving film, warm-started from its last partition (its
+    /// central-difference tangent leaves the warm start at the queried journal).
+    Jfo2d(Box<MassConservingFilm>),
 }
 
 /// The multi-core CPU backend (f64 reference solvers).
@@ -42,7 +51,17 @@ impl CpuBackend {
 const PERTURBATION: f64 = 1e-5;
 
 fn evaluate(slot: &mut Slot, q: &BearingQuery) -> Result<BearingAnswer, BearingError> {
-    let s = slot.base.force(q.pos, q.vel, q.omega, q.mu)?;
+    match slot {
+        Slot::RhodeLi { base, scratch } => evaluate_rhode_li(base, scratch, q),
+        Slot::Jfo2d(film) => evaluate_jfo_2d(film, q),
+    }
+}
+
+/// One query on the 2-D mass-conserving film: the quasi-static field at the journal's
+/// position and velocity (the squeeze term from the velocity), and with `jacobian` its
+/// central-difference tangent (eight more fields).
+fn evaluate_jfo_2d(film: &mut MassConservingFilm, q: &BearingQuery) -> Result<BearingAnswer, BearingError> {
+    let s = FilmForce::force(film, q.pos, q.vel, q.omega, q.mu)?;
     let mut a = BearingAnswer {
         force: s.force,
         eccentricity_ratio: s.eccentricity_ratio,
@@ -52,21 +71,50 @@ fn evaluate(slot: &mut Slot, q: &BearingQuery) -> Result<BearingAnswer, BearingE
         ..Default::default()
     };
     if q.jacobian {
-        if let Some((dfdx, dfdv)) = slot.base.tangent(q.omega, q.mu) {
+        let j = Journal {
+            pos: q.pos,
+            tilt: [0.0; 2],
+            vel: q.vel,
+        };
+        let (dfdx, dfdv) = film.tangent(&j, q.omega, q.mu)?;
+        a.dfdx = dfdx;
+        a.dfdv = dfdv;
+    }
+    Ok(a)
+}
+
+/// One query on the Rhode–Li solver: its analytic tangent on the field's cavitated
+/// set, else forward differences on the scratch solver.
+fn evaluate_rhode_li(
+    base: &mut ReynoldsSolver,
+    scratch: &mut ReynoldsSolver,
+    q: &BearingQuery,
+) -> Result<BearingAnswer, BearingError> {
+    let s = base.force(q.pos, q.vel, q.omega, q.mu)?;
+    let mut a = BearingAnswer {
+        force: s.force,
+        eccentricity_ratio: s.eccentricity_ratio,
+        min_film_thickness: s.min_film_thickness,
+        max_pressure: s.max_pressure,
+        iterations: s.iterations,
+        ..Default::default()
+    };
+    if q.jacobian {
+        if let Some((dfdx, dfdv)) = base.tangent(q.omega, q.mu) {
             a.dfdx = dfdx;
             a.dfdv = dfdv;
             return Ok(a);
         }
-        let c = slot.base.bearing().clearance;
+        let c = base.bearing().clearance;
         let hx = PERTURBATION * c;
         let hv = PERTURBATION * c * q.omega.abs().max(1.0);
         for j in 0..2 {
             let mut p = q.pos;
             p[j] += hx;
-            let sp = slot.scratch.force(p, q.vel, q.omega, q.mu)?;
+            let sp = scratch.force(p, q.vel, q.omega, q.mu)?;
             let mut v = q.vel;
             v[j] += hv;
-            let sv = slot.scratch.force(q.pos, v, q.omega, q.mu)?;
+            let sv = scratch.force(q.pos, v, q.omega, q.mu)?;
             for i in 0..2 {
                 a.dfdx[i][j] = (sp.force[i] - s.force[i]) / hx;
                 a.dfdv[i][j] = (sv.force[i] - s.force[i]) / hv;
@@ -85,12 +133,19 @@ impl Backend for CpuBackend {
     fn set_bearings(&mut self, bearings: &[Bearing]) -> Result<(), BearingError> {
         self.slots = bearings
             .iter()
-            .map(|b| {
-                let base = ReynoldsSolver::new(b.clone(), self.nodes, crate::bearing::Method::ActiveSet)?;
-                Ok(Slot {
-                    scratch: base.clone(),
-                    base,
-                })
+            .map(|b| match b.model {
+                FilmModel::RhodeLi => {
+                    let base = ReynoldsSolver::new(b.clone(), self.nodes, crate::bearing::Method::ActiveSet)?;
+                    Ok(Slot::RhodeLi {
+                        scratch: base.clone(),
+                        base,
+                    })
+                }
+                FilmModel::Jfo2d => Ok(Slot::Jfo2d(Box::new(MassConservingFilm::new(
+                    b.clone(),
+                    b.film_grid.circumferential,
+                    b.film_grid.axial,
+                )?))),
             })
             .collect::<Result<_, BearingError>>()?;
         Ok(())

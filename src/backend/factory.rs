@@ -58,3 +58,42 @@ pub fn build_explained(choice: BackendChoice, adapter: Option<String>) -> Result
         },
     })
 }
+
+impl BackendChoice {
+    /// This choice for a rig whose bearings may need the CPU backend: the batch
+    /// kernels (GPU, CPU twin) solve the `rhode_li` film only, so a rig with a
+    /// `jfo_2d` bearing runs on the CPU. `Auto` then becomes `Cpu`, with the sentence
+    /// that says why (`Some`); `Gpu` is refused with the reason (`Err`); otherwise the
+    /// choice is kept (`None`).
+    pub fn for_rig(self, cfg: &crate::config::RigConfig) -> Result<(BackendChoice, Option<String>), String> {
+        let Some(reason) = cpu_only_reason(cfg) else {
+            return Ok((self, None));
+        };
+        match self {
+            BackendChoice::Cpu => Ok((self, None)),
+            BackendChoice::Auto => Ok((BackendChoice::Cpu, Some(format!("auto chose cpu: {reason}")))),
+            BackendChoice::Gpu => Err(reason),
+        }
+    }
+}
+
+/// Why `cfg` needs the CPU backend, if it does: a journal bearing on the `jfo_2d`
+/// film, which the batch kernels do not solve.
+pub fn cpu_only_reason(cfg: &crate::config::RigConfig) -> Option<String> {
+    use crate::config::FilmModel;
+    let shafts = [
+        ("pinion", &cfg.bearings.pinion, cfg.shafts.pinion.has_journal()),
+        ("gear", &cfg.bearings.gear, cfg.shafts.gear.has_journal()),
+    ];
+    let jfo: Vec<String> = shafts
+        .iter()
+        .filter(|(_, b, journal)| *journal && b.as_ref().is_some_and(|b| b.model == FilmModel::Jfo2d))
+        .map(|(k, _, _)| format!("bearings.{k}.model"))
+        .collect();
+    (!jfo.is_empty()).then(|| {
+        format!(
+            "{} = jfo_2d: the 2-D mass-conserving film is solved by the CPU backend only (the batch kernels solve rhode_li)",
+            jfo.join(" and ")
+        )
+    })
+}

@@ -10,6 +10,18 @@ use crate::kernels::reynolds::{ReynoldsOut, ReynoldsQuery, ReynoldsSlot, JACOBIA
 /// The slot constants of `bearing` on an `nodes`-node grid, with the same groove
 /// rule and checks as [`crate::bearing::ReynoldsSolver::new`].
 pub fn slot_of(bearing: &Bearing, nodes: usize) -> Result<ReynoldsSlot, BearingError> {
+    if bearing.model != crate::config::FilmModel::RhodeLi {
+        return Err(crate::config::ConfigError::invalid(
+            "model",
+            bearing.model.key(),
+            format!(
+                "the batch kernels (GPU and CPU twin) solve the rhode_li film only: run bearing `{}` on the CPU \
+                 backend (--backend cpu, which `auto` chooses for such a rig)",
+                bearing.name
+            ),
+        )
+        .into());
+    }
     // The f64 constructor holds the checks (node count, groove leaving ≥ 3 nodes).
     crate::bearing::ReynoldsSolver::new(bearing.clone(), nodes, crate::bearing::Method::ActiveSet)?;
     if nodes > MAX_NODES {

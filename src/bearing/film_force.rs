@@ -15,6 +15,8 @@ pub trait FilmForce {
     /// (m/s), journal speed `omega` (rad/s, signed), viscosity `mu` (Pa·s); the squeeze
     /// term quasi-static (steady operation). Warm-starts from the last call.
     fn force(&mut self, pos: [f64; 2], vel: [f64; 2], omega: f64, mu: f64) -> Result<BearingSolution, BearingError>;
+    /// A copy with the same warm start (a solver to try things on without moving it).
+    fn boxed_clone(&self) -> Box<dyn FilmForce + Send>;
 }
 
 impl FilmForce for ReynoldsSolver {
@@ -24,6 +26,10 @@ impl FilmForce for ReynoldsSolver {
 
     fn force(&mut self, pos: [f64; 2], vel: [f64; 2], omega: f64, mu: f64) -> Result<BearingSolution, BearingError> {
         ReynoldsSolver::force(self, pos, vel, omega, mu)
+    }
+
+    fn boxed_clone(&self) -> Box<dyn FilmForce + Send> {
+        Box::new(self.clone())
     }
 }
 
@@ -58,5 +64,9 @@ impl FilmForce for MassConservingFilm {
             inlet_flow: s.inlet_flow + s.groove_leakage,
             iterations: s.iterations,
         })
+    }
+
+    fn boxed_clone(&self) -> Box<dyn FilmForce + Send> {
+        Box::new(self.clone())
     }
 }

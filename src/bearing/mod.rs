@@ -36,7 +36,7 @@ pub use lubricant::{Lubricant, OIL_EXPANSION_PER_K};
 pub use reynolds::{BearingSolution, ForceTangent, Method, ReynoldsSolver, DEFAULT_NODES};
 pub use thermal::{heat_balance, thermal_equilibrium, thermal_loop, HeatBalance, ThermalEquilibrium, ThermalOptions};
 
-use crate::config::{ConfigError, JournalBearingConfig};
+use crate::config::{ConfigError, FilmGrid, FilmModel, JournalBearingConfig, DEFAULT_FILM_GRID as DEFAULT_GRID};
 
 /// Geometry and feeding of one plain journal bearing with a single axial groove.
 #[derive(Debug, Clone, PartialEq)]
@@ -56,6 +56,11 @@ pub struct Bearing {
     pub groove_width: f64,
     /// Supply pressure in the groove above ambient (Pa).
     pub supply_pressure: f64,
+    /// Film model that the dynamics and the static start solve (`rhode_li` unless the
+    /// config says otherwise).
+    pub model: FilmModel,
+    /// Grid of the `jfo_2d` film (unused by `rhode_li`).
+    pub film_grid: FilmGrid,
 }
 
 impl Bearing {
@@ -126,6 +131,8 @@ impl Bearing {
             groove_angle,
             groove_width,
             supply_pressure,
+            model: FilmModel::RhodeLi,
+            film_grid: DEFAULT_GRID,
         })
     }
 
@@ -135,7 +142,7 @@ impl Bearing {
         c: &JournalBearingConfig,
         groove_angle: f64,
     ) -> Result<Self, BearingError> {
-        Bearing::new(
+        let b = Bearing::new(
             name,
             c.diameter_mm * 1e-3,
             c.length_mm * 1e-3,
@@ -143,7 +150,29 @@ impl Bearing {
             groove_angle,
             c.groove_width_deg.to_radians(),
             c.supply_pressure_bar * 1e5,
-        )
+        )?;
+        Ok(b.with_model(c.model, c.film_grid_or_default()))
+    }
+
+    /// The same bearing solved by the film `model` on `grid` (the grid is used by
+    /// `jfo_2d` only).
+    pub fn with_model(mut self, model: FilmModel, grid: FilmGrid) -> Self {
+        self.model = model;
+        self.film_grid = grid;
+        self
+    }
+
+    /// A solver of this bearing's film model, cold: the Rhode–Li solver on
+    /// [`DEFAULT_NODES`] nodes (active set), or the 2-D mass-conserving film on its grid.
+    pub fn film_solver(&self) -> Result<Box<dyn FilmForce + Send>, BearingError> {
+        Ok(match self.model {
+            FilmModel::RhodeLi => Box::new(ReynoldsSolver::new(self.clone(), DEFAULT_NODES, Method::ActiveSet)?),
+            FilmModel::Jfo2d => Box::new(MassConservingFilm::new(
+                self.clone(),
+                self.film_grid.circumferential,
+                self.film_grid.axial,
+            )?),
+        })
     }
 
     /// Length-to-diameter ratio L/D.

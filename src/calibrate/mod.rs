@@ -277,7 +277,7 @@ pub fn run(
     let faults = crate::sweep::faults::Faults::from_env();
     let mut backend = match (opts.backend, faults.lossy_backend()) {
         (crate::backend::BackendChoice::Gpu | crate::backend::BackendChoice::Auto, Some(b)) => b,
-        _ => crate::sweep::make_backend_logged(opts.backend)?,
+        _ => crate::sweep::make_backend_for_rig_logged(opts.backend, &cal.base_config)?,
     };
     let mut backend_name = backend.name();
     let s = &cal.spec.search;

@@ -37,17 +37,24 @@ impl BackendArgs {
     /// ([`gearsweep::backend::build_backend_explained`]); prints the choice (and the
     /// adapter; for `auto` why) on stderr. Returns the backend and the factory's
     /// sentence saying which it chose and why.
-    pub fn build(&self) -> Result<(Box<dyn Backend>, String)> {
+    ///
+    /// A rig with a `jfo_2d` bearing runs on the CPU (`auto` says so; `gpu` is refused,
+    /// naming the key).
+    pub fn build_for_rig(&self, cfg: &gearsweep::config::RigConfig) -> Result<(Box<dyn Backend>, String)> {
         apply_device_timeout(self.device_timeout_s)?;
-        let choice: BackendChoice = match self.backend.as_str() {
+        let asked: BackendChoice = match self.backend.as_str() {
             "cpu" => BackendChoice::Cpu,
             "gpu" => BackendChoice::Gpu,
             "auto" => BackendChoice::Auto,
             other => bail!("--backend {other}: expected cpu, gpu or auto"),
         };
+        let (choice, film_why) = asked
+            .for_rig(cfg)
+            .map_err(|reason| anyhow::anyhow!("--backend {}: {reason}", self.backend))?;
         let (b, why) = build_backend_explained(choice, self.adapter.clone())
             .with_context(|| format!("--backend {}", self.backend))?;
-        if choice == BackendChoice::Auto {
+        let why = film_why.unwrap_or(why);
+        if asked == BackendChoice::Auto {
             eprintln!("backend {why}");
         }
         eprintln!("backend: {}", b.name());

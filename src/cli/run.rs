@@ -43,7 +43,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
     let speed = a.speed_rad_s.unwrap_or(cfg.operating.speed_rad_s);
     let torque = a.torque_n_m.unwrap_or(cfg.operating.torque_n_m);
     let spacing = super::spacing_flag(&cfg, a.spacing_mm)?;
-    let (mut backend, why) = a.backend.build()?;
+    let (mut backend, why) = a.backend.build_for_rig(&cfg)?;
     let spec = CaseSpec::new(&cfg, speed, torque, spacing);
     super::validate_with_flags(
         &spec.config,

@@ -52,7 +52,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
         .map_err(|e| anyhow::anyhow!("--from {} --to {} --step {}: {e}", a.from, a.to, a.step))?;
     let torque = a.torque_n_m.unwrap_or(cfg.operating.torque_n_m);
     let spacing = super::spacing_flag(&cfg, a.spacing_mm)?;
-    let (mut backend, why) = a.backend.build()?;
+    let (mut backend, why) = a.backend.build_for_rig(&cfg)?;
     let flags = [
         ("operating.speed_rad_s", "--from", true),
         ("operating.torque_n_m", "--torque-n-m", a.torque_n_m.is_some()),

@@ -32,6 +32,21 @@ impl BearingsConfig {
         self.of(i)
             .expect("validated config: a shaft with journal bearings has bearings.<shaft>")
     }
+
+    /// Whether a journal bearing of either shaft uses the `jfo_2d` film.
+    pub fn any_jfo_2d(&self) -> bool {
+        [&self.pinion, &self.gear]
+            .into_iter()
+            .flatten()
+            .any(|b| b.model == FilmModel::Jfo2d)
+    }
+}
+
+impl JournalBearingConfig {
+    /// The grid of the `jfo_2d` film: the given one, else [`DEFAULT_FILM_GRID`].
+    pub fn film_grid_or_default(&self) -> FilmGrid {
+        self.film_grid.unwrap_or(DEFAULT_FILM_GRID)
+    }
 }
 
 /// A plain journal bearing with one axial oil groove.
@@ -59,7 +74,69 @@ pub struct JournalBearingConfig {
     /// `bearing::film_limit`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub min_film_thickness_um: Option<f64>,
+    /// Film model: `rhode_li` (default: the paper's finite-length Rhode–Li solution with
+    /// Reynolds' cavitation condition) or `jfo_2d` (the 2-D mass-conserving film with the
+    /// Jakobsson–Floberg–Olsson conditions, docs/bearing-2d.md; the CPU backend only).
+    #[serde(default, skip_serializing_if = "FilmModel::is_default")]
+    pub model: FilmModel,
+    /// Grid of the `jfo_2d` film (circumferential × axial nodes, 72 × 21 by default);
+    /// refused with the `rhode_li` model, whose grid is fixed.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub film_grid: Option<FilmGrid>,
 }
+
+/// The film model of a journal bearing (`bearings.<shaft>.model`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum FilmModel {
+    /// The paper's model: Rhode–Li finite-length solution (parabolic axial profile),
+    /// Reynolds' cavitation condition, 72 circumferential nodes.
+    #[default]
+    RhodeLi,
+    /// The 2-D mass-conserving film (θ × z finite volumes, JFO cavitation conditions,
+    /// quasi-static squeeze from the journal velocity).
+    #[serde(rename = "jfo_2d")]
+    Jfo2d,
+}
+
+impl FilmModel {
+    /// Whether this is the default (`rhode_li`), which the config does not write out.
+    pub fn is_default(&self) -> bool {
+        *self == FilmModel::RhodeLi
+    }
+
+    /// The name in the config (`rhode_li`, `jfo_2d`).
+    pub fn key(&self) -> &'static str {
+        match self {
+            FilmModel::RhodeLi => "rhode_li",
+            FilmModel::Jfo2d => "jfo_2d",
+        }
+    }
+}
+
+/// Nodes of the `jfo_2d` film grid.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct FilmGrid {
+    /// Circumferential nodes (the groove included), in [8, 720].
+    pub circumferential: usize,
+    /// Axial nodes including both edges, in [3, 201].
+    pub axial: usize,
+}
+
+/// The default `jfo_2d` grid: 72 × 21 nodes (within 1 % of the twice- and four-times
+/// refined grids' load for ε ≤ 0.9 at L/D = 1, tests/film2d.rs).
+pub const DEFAULT_FILM_GRID: FilmGrid = FilmGrid {
+    circumferential: 72,
+    axial: 21,
+};
+
+/// Largest circumferential × axial nodes a config may ask of the `jfo_2d` film: one
+/// banded solve costs ≈ N·M³ multiply-adds, so 720 × 201 is ≈ 6·10⁹ per partition.
+pub const MAX_FILM_GRID: FilmGrid = FilmGrid {
+    circumferential: 720,
+    axial: 201,
+};
 
 fn default_groove_width() -> f64 {
     30.0

@@ -294,6 +294,7 @@ fn bearing(key: &str, b: &JournalBearingConfig, shaft: &ShaftConfig, at_mm: &[f6
         // A limit at or above the clearance rejects every equilibrium (ε ≥ 0).
         within(&k("min_film_thickness_um"), h, 0.0, b.radial_clearance_um, true)?;
     }
+    film_model(key, b)?;
     // A clearance ratio c/R beyond 1/100 is not a journal bearing any more.
     let ratio = b.radial_clearance_um * 1e-3 / (0.5 * b.diameter_mm);
     if ratio > 0.01 {
@@ -314,6 +315,33 @@ fn bearing(key: &str, b: &JournalBearingConfig, shaft: &ShaftConfig, at_mm: &[f6
         }
     }
     Ok(())
+}
+
+/// The film model and its grid: a grid only with `jfo_2d`, within
+/// [8, 720] × [3, 201] nodes.
+fn film_model(key: &str, b: &JournalBearingConfig) -> R {
+    use super::bearings::{FilmModel, MAX_FILM_GRID};
+    let Some(g) = b.film_grid else { return Ok(()) };
+    let k = |n: &str| format!("bearings.{key}.film_grid.{n}");
+    if b.model != FilmModel::Jfo2d {
+        return Err(ConfigError::invalid(
+            format!("bearings.{key}.film_grid"),
+            format!("{} × {}", g.circumferential, g.axial),
+            format!(
+                "only the jfo_2d film has a grid (bearings.{key}.model is {}, whose grid is fixed at 72 nodes)",
+                b.model.key()
+            ),
+        ));
+    }
+    let check = |name: &str, v: usize, lo: usize, hi: usize| {
+        if (lo..=hi).contains(&v) {
+            Ok(())
+        } else {
+            Err(ConfigError::invalid(k(name), v, format!("must lie in [{lo}, {hi}]")))
+        }
+    };
+    check("circumferential", g.circumferential, 8, MAX_FILM_GRID.circumferential)?;
+    check("axial", g.axial, 3, MAX_FILM_GRID.axial)
 }
 
 impl RigConfig {

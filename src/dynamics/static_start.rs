@@ -9,8 +9,8 @@
 use super::condensation::{Condensation, Condensed};
 use super::model::CaseModel;
 use super::DynamicsError;
-use crate::bearing::{film_limit, Method, ThermalOptions, DEFAULT_NODES};
-use crate::bearing::{static_equilibrium, thermal_equilibrium, Bearing, EquilibriumOptions, ReynoldsSolver};
+use crate::bearing::{film_limit, FilmForce, ThermalOptions};
+use crate::bearing::{static_equilibrium, thermal_equilibrium, Bearing, EquilibriumOptions};
 use crate::gear::MeshModel;
 use nalgebra::{DMatrix, DVector, SMatrix, SVector};
 
@@ -53,11 +53,9 @@ pub struct StaticState {
     pub misalignment: [f64; 2],
 }
 
-fn solvers(bearings: &[Bearing; 4]) -> Result<Vec<ReynoldsSolver>, DynamicsError> {
-    bearings
-        .iter()
-        .map(|b| Ok(ReynoldsSolver::new(b.clone(), DEFAULT_NODES, Method::ActiveSet)?))
-        .collect()
+/// One cold solver of each bearing's film model (`bearings.*.model`).
+fn solvers(bearings: &[Bearing; 4]) -> Result<Vec<Box<dyn FilmForce + Send>>, DynamicsError> {
+    bearings.iter().map(|b| Ok(b.film_solver()?)).collect()
 }
 
 /// Stiffness (N/m) of the linear supports that stand in for the journal bearings in
@@ -122,7 +120,7 @@ fn solve_static(
     f: &DVector<f64>,
     bdofs: &[usize; 8],
     datum_b: &SVector<f64, 8>,
-    solvers: &mut [ReynoldsSolver],
+    solvers: &mut [Box<dyn FilmForce + Send>],
     omega: &[f64; 4],
     mu: &[f64; 4],
     start: Option<SVector<f64, 8>>,
@@ -137,7 +135,7 @@ fn solve_static(
             for b in (0..4).filter(|&b| journal[b]) {
                 let load = [STIFF_SUPPORT * ys[2 * b], STIFF_SUPPORT * ys[2 * b + 1]];
                 let eq = static_equilibrium(
-                    &mut solvers[b],
+                    solvers[b].as_mut(),
                     load,
                     omega[b],
                     mu[b],
@@ -369,9 +367,9 @@ pub fn static_start(model: &mut CaseModel) -> Result<StaticState, DynamicsError>
         for b in (0..4).filter(|&b| model.journal[b]) {
             let (chi, supply) = model.thermal_inputs(b);
             let load = [-forces[b][0], -forces[b][1]];
-            let mut s = sol[b].clone();
+            let mut s = sol[b].boxed_clone();
             let te = thermal_equilibrium(
-                &mut s,
+                s.as_mut(),
                 &model.lubricant,
                 supply,
                 chi,

@@ -320,7 +320,7 @@ pub fn run(
     let faults = crate::sweep::faults::Faults::from_env();
     let backend = match (opts.backend, faults.lossy_backend()) {
         (crate::backend::BackendChoice::Gpu | crate::backend::BackendChoice::Auto, Some(b)) => b,
-        _ => crate::sweep::make_backend_logged(opts.backend)?,
+        _ => crate::sweep::make_backend_for_rig_logged(opts.backend, &opt.base_config)?,
     };
     let mut ev = RigEvaluator::new(backend);
     run_with(opt, opts, &mut ev, progress)

@@ -48,3 +48,31 @@ pub fn make_backend_logged(choice: BackendChoice) -> Result<Box<dyn Backend>, Sw
     }
     Ok(b)
 }
+
+/// [`make_backend_explained`] for the rig `cfg` ([`BackendChoice::for_rig`]): a rig
+/// with a `jfo_2d` bearing runs on the CPU, `auto` saying so and `gpu` refused as
+/// [`SweepError::Backend`] naming the key.
+pub fn make_backend_for_rig(
+    choice: BackendChoice,
+    cfg: &crate::config::RigConfig,
+) -> Result<(Box<dyn Backend>, String), SweepError> {
+    let (chosen, film_why) = choice.for_rig(cfg).map_err(|reason| SweepError::Backend {
+        name: "gpu".into(),
+        reason,
+    })?;
+    let (b, why) = make_backend_explained(chosen)?;
+    Ok((b, film_why.unwrap_or(why)))
+}
+
+/// [`make_backend_for_rig`] that says on stderr, for `auto`, which backend it chose
+/// and why (calibrations and optimisations: once per run).
+pub fn make_backend_for_rig_logged(
+    choice: BackendChoice,
+    cfg: &crate::config::RigConfig,
+) -> Result<Box<dyn Backend>, SweepError> {
+    let (b, why) = make_backend_for_rig(choice, cfg)?;
+    if choice == BackendChoice::Auto {
+        eprintln!("backend {why}");
+    }
+    Ok(b)
+}

@@ -32,7 +32,9 @@ pub mod shard;
 pub mod spec;
 pub mod summary;
 
-pub use backend_choice::{make_backend_explained, make_backend_logged};
+pub use backend_choice::{
+    make_backend_explained, make_backend_for_rig, make_backend_for_rig_logged, make_backend_logged,
+};
 pub use cases::Case;
 pub use error::{SpecKind, SweepError};
 pub use runner::{make_backend, BackendChoice, Manifest, RunSummary, SweepRunner};

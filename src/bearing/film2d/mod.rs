@@ -69,7 +69,10 @@ use std::f64::consts::PI;
 /// Default circumferential × axial nodes (axial including both edges): within 1 % of
 /// the twice- and four-times-refined grids' load for ε ≤ 0.9 at L/D = 1
 /// (tests/film2d.rs, `default_grid_is_converged`).
-pub const DEFAULT_FILM_GRID: (usize, usize) = (72, 21);
+pub const DEFAULT_FILM_GRID: (usize, usize) = (
+    crate::config::DEFAULT_FILM_GRID.circumferential,
+    crate::config::DEFAULT_FILM_GRID.axial,
+);
 
 /// How the squeeze term ∂(sH)/∂t of (2) is taken.
 #[derive(Debug, Clone, Copy, PartialEq)]

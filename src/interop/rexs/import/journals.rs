@@ -90,6 +90,8 @@ pub(super) fn journal(
             supply_pressure_bar: d[4].1,
             heat_to_oil_fraction: d[5].1,
             min_film_thickness_um: None,
+            model: Default::default(),
+            film_grid: None,
         }))
     } else {
         Ok(None)

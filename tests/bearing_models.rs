@@ -1,0 +1,199 @@
+//! The film model of a rig's journal bearings (`bearings.<shaft>.model`, issue 29):
+//! `rhode_li` (the paper's, the default) or `jfo_2d` (the 2-D mass-conserving film of
+//! src/bearing/film2d) in the static start, the time integration and the CLI.
+//!
+//! The film itself is checked against closed forms and published tables in
+//! tests/film2d.rs; here the checks are that the rig's static start and dynamics solve
+//! the model the config names, on the bearing-level functions' own terms.
+
+mod common;
+
+use common::gearsweep;
+use gearsweep::bearing::{thermal_equilibrium, FilmForce, MassConservingFilm, Method, ReynoldsSolver, ThermalOptions};
+use gearsweep::config::{builtin, BuiltinRig, FilmGrid, FilmModel, RigConfig};
+use gearsweep::dynamics::{static_start, CaseModel, CaseSpec, StaticState};
+
+/// The paper's spur rig with both shafts' bearings on `model`.
+fn rig(model: FilmModel) -> RigConfig {
+    let mut c = builtin(BuiltinRig::PaperSpur);
+    for b in [&mut c.bearings.pinion, &mut c.bearings.gear] {
+        b.as_mut().expect("the paper rig has journal bearings").model = model;
+    }
+    c.validate().unwrap();
+    c
+}
+
+fn static_state(cfg: &RigConfig) -> (CaseModel, StaticState) {
+    let spec = CaseSpec::new(
+        cfg,
+        cfg.operating.speed_rad_s,
+        cfg.operating.torque_n_m,
+        cfg.shafts.bearing_spacing_mm,
+    );
+    let mut model = CaseModel::new(&spec).unwrap();
+    let s = static_start(&mut model).unwrap();
+    (model, s)
+}
+
+/// The static start on the `jfo_2d` film is each bearing's film equilibrium: a fresh
+/// (cold) 2-D film of the same bearing at the journal position, speed and viscosity
+/// the static start found carries the static start's bearing force (tolerance 2·10⁻⁵
+/// of it: the static start's Newton stops at a step below 10⁻¹⁰ m and reports the
+/// forces of its last iterate, and a film stiffness of ≈ 10⁸ N/m moves the force by
+/// ≈ 0.01 N, 4·10⁻⁶ of the paper's bearing loads, over such a step; the Rhode–Li film at
+/// the same position is > 1 % off, asserted), and the bearing-level thermal
+/// equilibrium of that film under that load gives the static start's temperature
+/// (within 0.02 K: the static start stops when the temperatures change by < 0.01 K).
+/// And the model is in use: the Rhode–Li static start of the same rig puts the pinion
+/// journals at an ε ≥ 0.02 larger (0.32 against 0.29 at 550 rad/s, the two models'
+/// difference that docs/bearing-2d.md explains).
+#[test]
+fn the_static_start_on_the_jfo_2d_film_is_each_films_equilibrium() {
+    let (model, st) = static_state(&rig(FilmModel::Jfo2d));
+    let (_, rl) = static_state(&rig(FilmModel::RhodeLi));
+    for b in 0..4 {
+        let bearing = model.bearings[b].clone();
+        assert_eq!(bearing.model, FilmModel::Jfo2d, "bearing {b}");
+        let mut film = MassConservingFilm::new(bearing.clone(), 72, 21).unwrap();
+        let omega = model.bearing_speeds[b];
+        let s = FilmForce::force(&mut film, st.journals[b], [0.0; 2], omega, st.viscosities[b]).unwrap();
+        let f = st.bearing_forces[b];
+        let err = (s.force[0] - f[0]).hypot(s.force[1] - f[1]) / f[0].hypot(f[1]);
+        assert!(
+            err < 2e-5,
+            "bearing {b}: film force {:?} vs static start {f:?} ({err:e})",
+            s.force
+        );
+        let mut rl = ReynoldsSolver::new(bearing.clone(), 72, Method::ActiveSet).unwrap();
+        let r = rl.force(st.journals[b], [0.0; 2], omega, st.viscosities[b]).unwrap();
+        let off = (r.force[0] - f[0]).hypot(r.force[1] - f[1]) / f[0].hypot(f[1]);
+        assert!(off > 0.01, "bearing {b}: the Rhode–Li film is only {off:e} off");
+
+        let (chi, supply) = model.thermal_inputs(b);
+        let mut film = MassConservingFilm::new(bearing, 72, 21).unwrap();
+        let te = thermal_equilibrium(
+            &mut film,
+            &model.lubricant,
+            supply,
+            chi,
+            [-f[0], -f[1]],
+            omega,
+            &ThermalOptions::default(),
+        )
+        .unwrap();
+        assert!(
+            (te.temperature_c - st.temperatures_c[b]).abs() < 0.02,
+            "bearing {b}: thermal equilibrium {} °C vs static start {} °C",
+            te.temperature_c,
+            st.temperatures_c[b]
+        );
+    }
+    for b in 0..2 {
+        assert!(
+            rl.eccentricities[b] - st.eccentricities[b] >= 0.02,
+            "bearing {b}: ε Rhode–Li {} vs JFO {}",
+            rl.eccentricities[b],
+            st.eccentricities[b]
+        );
+    }
+}
+
+/// A short run on the `jfo_2d` film (CPU backend, 2 mesh periods): it completes, and
+/// its journals move about the static equilibrium on a small orbit: the smallest
+/// dynamic film lies within the orbit's radius (+ 0.01 µm) of the static one, as it
+/// must for an orbit about the static position (geometry, no tolerance of the model).
+#[test]
+fn a_rig_runs_on_the_jfo_2d_film() {
+    let dir = std::env::temp_dir().join(format!("gearsweep-jfo-run-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let cfg = dir.join("jfo.json");
+    std::fs::write(&cfg, serde_json::to_string(&rig(FilmModel::Jfo2d)).unwrap()).unwrap();
+    let (code, out, err) = gearsweep(&["run", cfg.to_str().unwrap(), "--mesh-periods", "2", "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["status"], "ok", "{out}");
+    for b in v["bearings"].as_array().unwrap() {
+        let stat = b["min_film_thickness_um"].as_f64().unwrap();
+        let dynamic = b["dynamic_min_film_thickness_um"].as_f64().unwrap();
+        let orbit = b["orbit_radius_um"].as_f64().unwrap();
+        assert!(
+            (stat - dynamic).abs() <= orbit + 0.01,
+            "{}: static h_min {stat} µm, dynamic {dynamic} µm, orbit radius {orbit} µm",
+            b["name"]
+        );
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// `--backend auto` runs a `jfo_2d` rig on the CPU and says why (stderr and the
+/// `backend_choice` key); `--backend gpu` is refused, naming the key.
+#[test]
+fn the_backend_choice_follows_the_film_model() {
+    let dir = std::env::temp_dir().join(format!("gearsweep-jfo-backend-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let cfg = dir.join("jfo.json");
+    std::fs::write(&cfg, serde_json::to_string(&rig(FilmModel::Jfo2d)).unwrap()).unwrap();
+    let c = cfg.to_str().unwrap();
+    let (code, out, err) = gearsweep(&["run", c, "--mesh-periods", "1", "--json", "--backend", "auto"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert!(v["backend"].as_str().unwrap().starts_with("cpu"), "{out}");
+    let why = v["backend_choice"].as_str().unwrap();
+    assert!(
+        why.contains("auto chose cpu") && why.contains("bearings.pinion.model and bearings.gear.model = jfo_2d"),
+        "{why}"
+    );
+    assert!(err.contains("auto chose cpu"), "{err}");
+    let (code, _, err) = gearsweep(&["run", c, "--mesh-periods", "1", "--backend", "gpu"]);
+    assert_ne!(code, 0);
+    assert!(
+        err.contains("bearings.pinion.model") && err.contains("CPU backend only"),
+        "{err}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// Config errors name the key, the value and the limit: a grid with the `rhode_li`
+/// model, a grid outside [8, 720] × [3, 201].
+#[test]
+fn film_grid_errors_name_the_key_and_the_limit() {
+    let mut c = rig(FilmModel::RhodeLi);
+    c.bearings.pinion.as_mut().unwrap().film_grid = Some(FilmGrid {
+        circumferential: 96,
+        axial: 21,
+    });
+    let e = c.validate().unwrap_err().to_string();
+    assert!(
+        e.contains("bearings.pinion.film_grid") && e.contains("96 × 21") && e.contains("only the jfo_2d film"),
+        "{e}"
+    );
+    let mut c = rig(FilmModel::Jfo2d);
+    c.bearings.gear.as_mut().unwrap().film_grid = Some(FilmGrid {
+        circumferential: 72,
+        axial: 2,
+    });
+    let e = c.validate().unwrap_err().to_string();
+    assert!(
+        e.contains("bearings.gear.film_grid.axial") && e.contains('2') && e.contains("[3, 201]"),
+        "{e}"
+    );
+    let text = serde_json::to_string(&rig(FilmModel::RhodeLi)).unwrap();
+    assert!(!text.contains("\"model\""), "the default model is not written out");
+    let bad = text.replacen("\"diameter_mm\"", "\"model\": \"reynolds\", \"diameter_mm\"", 1);
+    let e = gearsweep::config::from_json_str(&bad).unwrap_err().to_string();
+    assert!(
+        e.contains("model") && e.contains("rhode_li") && e.contains("jfo_2d"),
+        "{e}"
+    );
+}
+
+/// The batch kernels (GPU, and their CPU twin here) refuse a `jfo_2d` bearing with an
+/// error that names the model and the CPU backend, instead of solving another film.
+#[test]
+fn the_batch_kernels_refuse_the_jfo_2d_film() {
+    use gearsweep::backend::{Backend, TwinBackend};
+    let (model, _) = static_state(&rig(FilmModel::Jfo2d));
+    let mut twin = TwinBackend::with_executor(gearsweep::kernels::TwinKernels::new());
+    let e = twin.set_bearings(&model.bearings).unwrap_err().to_string();
+    assert!(e.contains("jfo_2d") && e.contains("--backend cpu"), "{e}");
+}
