@@ -9,8 +9,11 @@ use crate::config::FilmModel;
 use crate::gear::MeshModel;
 use rayon::prelude::*;
 
-/// A bearing slot of the film model its bearing asks for.
+/// A bearing slot of the film model its bearing asks for. The Rhode–Li variant
+/// holds its fields inline (no indirection on the hot path); a batch has a handful of
+/// slots, so the larger variant costs nothing that matters.
 #[derive(Debug, Clone)]
+#[allow(clippy::large_enum_variant)]
 enum Slot {
     /// The Rhode–Li solver owning the warm field and a scratch solver for
     /// forward-difference Jacobians where the analytic tangent is not available (so
@@ -21,7 +24,7 @@ enum Slot {
     },
     /// The 2-D mass-conserving film, warm-started from its last partition (its
     /// central-difference tangent leaves the warm start at the queried journal).
-    Jfo2d(Box<MassConservingFilm>),
+    Jfo2d(MassConservingFilm),
 }
 
 /// The multi-core CPU backend (f64 reference solvers).
@@ -141,11 +144,11 @@ impl Backend for CpuBackend {
                         base,
                     })
                 }
-                FilmModel::Jfo2d => Ok(Slot::Jfo2d(Box::new(MassConservingFilm::new(
+                FilmModel::Jfo2d => Ok(Slot::Jfo2d(MassConservingFilm::new(
                     b.clone(),
                     b.film_grid.circumferential,
                     b.film_grid.axial,
-                )?))),
+                )?)),
             })
             .collect::<Result<_, BearingError>>()?;
         Ok(())
