@@ -171,7 +171,9 @@ fn read_sweep(dir: &Path) -> Result<Report, ReportError> {
             Row {
                 id: l["case_id"].as_str().unwrap_or("?").to_string(),
                 status: l["status"].as_str().unwrap_or("?").to_string(),
-                inputs: sweep.paths.iter().map(|p| num(&l["inputs"][p])).collect(),
+                inputs: (0..sweep.paths.len())
+                    .map(|i| sweep.input_coordinate(i, &l["inputs"][&sweep.paths[i]]))
+                    .collect(),
                 outputs: MAIN_OUTPUTS.iter().map(|k| num(&l["outputs"][k])).collect(),
                 note,
             }
@@ -182,7 +184,7 @@ fn read_sweep(dir: &Path) -> Result<Report, ReportError> {
         facts,
         warnings: summary.warning_lines(),
         figures: svgs(dir),
-        input_names: sweep.paths.clone(),
+        input_names: (0..sweep.paths.len()).map(|i| sweep.axis_label(i)).collect(),
         output_names: MAIN_OUTPUTS.iter().map(|s| s.to_string()).collect(),
         rows,
         sections: Vec::new(),

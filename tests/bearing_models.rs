@@ -7,6 +7,8 @@
 //! the model the config names, on the bearing-level functions' own terms.
 
 mod common;
+#[path = "common/sweepdir.rs"]
+mod sweepdir;
 
 use common::gearsweep;
 use gearsweep::bearing::{thermal_equilibrium, FilmForce, MassConservingFilm, Method, ReynoldsSolver, ThermalOptions};
@@ -196,4 +198,97 @@ fn the_batch_kernels_refuse_the_jfo_2d_film() {
     let mut twin = TwinBackend::with_executor(gearsweep::kernels::TwinKernels::new());
     let e = twin.set_bearings(&model.bearings).unwrap_err().to_string();
     assert!(e.contains("jfo_2d") && e.contains("--backend cpu"), "{e}");
+}
+
+/// A sweep compares the film models case by case: a `choices` axis over
+/// `bearings.pinion.model` and one over `bearings.gear.model` (4 cases, `--backend
+/// auto`, which takes the CPU and says why). Each case records the names it ran; the
+/// pinion bearing's ε follows the pinion axis and the gear bearing's the gear axis (the
+/// two models' ε differ by ≥ 0.02 at 550 rad/s on both shafts, tests above and
+/// docs/bearing-2d.md); the CSV export carries the names. A name the config does not
+/// know is refused naming `axes[i].choices[j]`; numbers on a name key of the config
+/// (`simulation.bearing_model`) point to `choices`; `--backend gpu` is refused naming the key.
+#[test]
+fn a_sweep_compares_the_film_models_case_by_case() {
+    use serde_json::json;
+    use sweepdir::{err, records, sweep, tiny_spec, tmp, write_spec};
+    let dir = tmp("film-choices");
+    let spec = tiny_spec(
+        json!([{"path": "bearings.pinion.model", "choices": ["rhode_li", "jfo_2d"]},
+               {"path": "bearings.gear.model", "choices": ["rhode_li", "jfo_2d"]}]),
+        json!({"type": "grid"}),
+    );
+    let f = write_spec(&dir, "s.json", &spec);
+    let out = dir.join("out");
+    let o = sweep(&f, &out, &["--backend", "auto"]);
+    assert!(o.status.success(), "{}", err(&o));
+    assert!(
+        err(&o).contains("auto chose cpu: bearings.pinion.model = jfo_2d"),
+        "{}",
+        err(&o)
+    );
+    let recs = records(&out);
+    assert_eq!(recs.len(), 4);
+    let mut eps = std::collections::BTreeMap::new();
+    for r in &recs {
+        assert_eq!(r["status"], "ok", "{r}");
+        let key = (
+            r["inputs"]["bearings.pinion.model"].as_str().unwrap().to_string(),
+            r["inputs"]["bearings.gear.model"].as_str().unwrap().to_string(),
+        );
+        let b = &r["outputs"]["bearings"];
+        eps.insert(
+            key,
+            (
+                b[0]["eccentricity_ratio"].as_f64().unwrap(),
+                b[2]["eccentricity_ratio"].as_f64().unwrap(),
+            ),
+        );
+    }
+    let (rl, jfo) = ("rhode_li".to_string(), "jfo_2d".to_string());
+    for g in [&rl, &jfo] {
+        let d = eps[&(rl.clone(), g.clone())].0 - eps[&(jfo.clone(), g.clone())].0;
+        assert!(d >= 0.02, "B1 with gear {g}: ε Rhode–Li − JFO = {d}");
+    }
+    for p in [&rl, &jfo] {
+        let d = eps[&(p.clone(), rl.clone())].1 - eps[&(p.clone(), jfo.clone())].1;
+        assert!(d >= 0.02, "B3 with pinion {p}: ε Rhode–Li − JFO = {d}");
+    }
+    let csv = dir.join("r.csv");
+    let (code, _, e) = gearsweep(&["export", out.to_str().unwrap(), "--csv", "--out", csv.to_str().unwrap()]);
+    assert_eq!(code, 0, "{e}");
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let head: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+    let col = head
+        .iter()
+        .position(|h| *h == "bearings.pinion.model")
+        .expect("a model column");
+    let names: Vec<&str> = text.lines().skip(1).map(|l| l.split(',').nth(col).unwrap()).collect();
+    assert_eq!(names, ["rhode_li", "rhode_li", "jfo_2d", "jfo_2d"], "{text}");
+
+    let bad = tiny_spec(
+        json!([{"path": "bearings.pinion.model", "choices": ["rhode_li", "reynolds"]}]),
+        json!({"type": "grid"}),
+    );
+    let o = sweep(&write_spec(&dir, "bad.json", &bad), &dir.join("bad"), &[]);
+    assert_eq!(o.status.code(), Some(2), "{}", err(&o));
+    assert!(
+        err(&o).contains("axes[0].choices[1]") && err(&o).contains("reynolds"),
+        "{}",
+        err(&o)
+    );
+    let numbers = tiny_spec(
+        json!([{"path": "simulation.bearing_model", "values": [0, 1]}]),
+        json!({"type": "grid"}),
+    );
+    let o = sweep(&write_spec(&dir, "num.json", &numbers), &dir.join("num"), &[]);
+    assert_eq!(o.status.code(), Some(2), "{}", err(&o));
+    assert!(err(&o).contains("sweep it with `choices`"), "{}", err(&o));
+    let o = sweep(&f, &dir.join("gpu"), &["--backend", "gpu"]);
+    assert_eq!(o.status.code(), Some(2), "{}", err(&o));
+    assert!(
+        err(&o).contains("bearings.pinion.model") && err(&o).contains("CPU backend only"),
+        "{}",
+        err(&o)
+    );
 }

@@ -214,7 +214,10 @@ pub fn results_table(dir: &Path) -> Result<Table, SweepError> {
                 text(&l["case_id"]),
                 l["index"].as_u64().map_or(Cell::Empty, Cell::Integer),
             ];
-            row.extend(input_cols.iter().map(|k| cell(ins, k)));
+            row.extend(input_cols.iter().map(|k| match input_text(l, k) {
+                Some(name) => Cell::Text(name.to_string()),
+                None => cell(ins, k),
+            }));
             row.extend([text(&l["status"]), text(&l["failure_reason"]), text(&l["backend"])]);
             row.push(l["wall_time_s"].as_f64().map_or(Cell::Empty, Cell::Number));
             row.extend(output_cols.iter().map(|k| cell(outs, k)));
@@ -364,7 +367,10 @@ pub fn export_csv(dir: &Path, out: &Path) -> Result<usize, SweepError> {
         let (ins, outs): (std::collections::HashMap<_, _>, std::collections::HashMap<_, _>) =
             (ins.into_iter().collect(), outs.into_iter().collect());
         let mut row = vec![csv_text(l["case_id"].as_str().unwrap_or("")), l["index"].to_string()];
-        row.extend(input_cols.iter().map(|k| cell(&ins, k)));
+        row.extend(input_cols.iter().map(|k| match input_text(&l, k) {
+            Some(name) => csv_text(name),
+            None => cell(&ins, k),
+        }));
         row.push(csv_text(l["status"].as_str().unwrap_or("")));
         row.push(csv_text(l["failure_reason"].as_str().unwrap_or("")));
         row.push(csv_text(l["backend"].as_str().unwrap_or("")));
@@ -386,5 +392,19 @@ fn row_pairs(l: &Value) -> (Pairs, Pairs) {
     } else {
         flatten_numbers(&l["outputs"])
     };
-    (flatten_numbers(&l["inputs"]), outs)
+    (input_pairs(l), outs)
+}
+
+/// The inputs of record `l`: a number, or for a choice axis (a name, e.g.
+/// `bearings.pinion.model`) `None` here, its text read by [`input_text`].
+fn input_pairs(l: &Value) -> Pairs {
+    l["inputs"]
+        .as_object()
+        .map(|m| m.iter().map(|(k, v)| (k.clone(), v.as_f64())).collect())
+        .unwrap_or_default()
+}
+
+/// The name recorded for a choice axis's input `k` of record `l`, if it is one.
+fn input_text<'a>(l: &'a Value, k: &str) -> Option<&'a str> {
+    l["inputs"][k].as_str()
 }

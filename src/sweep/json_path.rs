@@ -53,24 +53,14 @@ fn kind(v: &Value) -> &'static str {
     }
 }
 
-/// Sets the number at dotted `path` (object keys, list indices) in a config's JSON.
-/// The key must hold a number (or be absent/null in an existing object, for optional
-/// keys: the config parser then decides). An integer key needs an integral value.
-/// `key` is where the path comes from in the spec, for the error.
-pub fn apply_number(root: &mut Value, key: &str, path: &str, x: f64) -> Result<(), SweepError> {
-    let err = |problem: String| SweepError::Path {
-        spec: SpecKind::Sweep,
-        key: key.to_string(),
-        path: path.to_string(),
-        problem,
-    };
-    if !x.is_finite() {
-        return Err(SweepError::invalid(
-            key,
-            fmt_num(x),
-            format!("`{path}` needs a finite number"),
-        ));
-    }
+/// The slot at dotted `path` (object keys, list indices) in a config's JSON: an
+/// existing value, or a new null for a key an existing object lacks (an optional key:
+/// the config parser then decides). `err` words a path that does not exist.
+fn slot_at<'v>(
+    root: &'v mut Value,
+    path: &str,
+    err: &dyn Fn(String) -> SweepError,
+) -> Result<&'v mut Value, SweepError> {
     let segs: Vec<&str> = path.split('.').collect();
     if path.is_empty() || segs.iter().any(|s| s.is_empty()) {
         return Err(err("is not a dotted path (empty segment)".into()));
@@ -115,6 +105,51 @@ pub fn apply_number(root: &mut Value, key: &str, path: &str, x: f64) -> Result<(
         }
         done.push_str(seg);
     }
+    Ok(cur)
+}
+
+/// Sets the text at dotted `path` (a choice axis: `bearings.pinion.model`). The key
+/// must hold a string, or be absent in an existing object (an optional key with its
+/// default left out of the config's JSON); the config parser then checks the name.
+pub fn apply_text(root: &mut Value, key: &str, path: &str, text: &str) -> Result<(), SweepError> {
+    let err = |problem: String| SweepError::Path {
+        spec: SpecKind::Sweep,
+        key: key.to_string(),
+        path: path.to_string(),
+        problem,
+    };
+    let cur = slot_at(root, path, &err)?;
+    match &*cur {
+        Value::String(_) | Value::Null => {
+            *cur = Value::String(text.to_string());
+            Ok(())
+        }
+        other => Err(err(format!(
+            "is {}, not a name: sweep it with values, range or linspace",
+            kind(other)
+        ))),
+    }
+}
+
+/// Sets the number at dotted `path` (object keys, list indices) in a config's JSON.
+/// The key must hold a number (or be absent/null in an existing object, for optional
+/// keys: the config parser then decides). An integer key needs an integral value.
+/// `key` is where the path comes from in the spec, for the error.
+pub fn apply_number(root: &mut Value, key: &str, path: &str, x: f64) -> Result<(), SweepError> {
+    let err = |problem: String| SweepError::Path {
+        spec: SpecKind::Sweep,
+        key: key.to_string(),
+        path: path.to_string(),
+        problem,
+    };
+    if !x.is_finite() {
+        return Err(SweepError::invalid(
+            key,
+            fmt_num(x),
+            format!("`{path}` needs a finite number"),
+        ));
+    }
+    let cur = slot_at(root, path, &err)?;
     let new = match &*cur {
         Value::Number(n) if n.is_u64() || n.is_i64() => {
             if x.fract() != 0.0 || x.abs() > 9.0e15 {
@@ -140,6 +175,7 @@ pub fn apply_number(root: &mut Value, key: &str, path: &str, x: f64) -> Result<(
             }
         }
         Value::Number(_) | Value::Null => number(x),
+        Value::String(_) => return Err(err("is a name, not a number: sweep it with `choices`".into())),
         other => return Err(err(format!("is {}, not a number", kind(other)))),
     };
     *cur = new;

@@ -197,7 +197,7 @@ pub fn plot(dir: &Path, req: &MapRequest, out_stem: &Path) -> Result<MapSummary,
         with_outputs,
         n_in_dir,
         n_failed,
-    } = scan_points(dir, sweep.count, &paths, (ix, iy), &req.output)?;
+    } = scan_points(dir, &sweep, (ix, iy), &req.output)?;
     if !known {
         let mut keys = Vec::new();
         if let Some(l) = &with_outputs {
@@ -239,7 +239,7 @@ pub fn plot(dir: &Path, req: &MapRequest, out_stem: &Path) -> Result<MapSummary,
     let png = out_stem.with_extension("png");
     let svg = out_stem.with_extension("svg");
     let Some(iy) = iy else {
-        return line_plot(out_stem, &m, req, &paths[ix], bx, &pts, &caption);
+        return line_plot(out_stem, &m, req, &sweep.axis_label(ix), bx, &pts, &caption);
     };
     let by = Binning::new(&pts.iter().map(|p| p.1).collect::<Vec<_>>());
     let (nx, ny) = (bx.centres.len(), by.centres.len());
@@ -253,8 +253,8 @@ pub fn plot(dir: &Path, req: &MapRequest, out_stem: &Path) -> Result<MapSummary,
     let hi = fin.iter().copied().fold(f64::MIN, f64::max);
     let map = Heat {
         title,
-        x_label: paths[ix].clone(),
-        y_label: paths[iy].clone(),
+        x_label: sweep.axis_label(ix),
+        y_label: sweep.axis_label(iy),
         value_label: req.output.clone(),
         bx,
         by,
@@ -291,19 +291,18 @@ struct Scanned {
     n_failed: usize,
 }
 
-/// Scans the results of `dir` (`count` cases of the design, the axes' config `paths`)
+/// Scans the results of `dir` (the cases of `sweep`, its axes' coordinates)
 /// for `output` at axes `ix` (and `iy`), each case once.
 fn scan_points(
     dir: &Path,
-    count: usize,
-    paths: &[String],
+    sweep: &super::Sweep,
     (ix, iy): (usize, Option<usize>),
     output: &str,
 ) -> Result<Scanned, SweepError> {
     // Streamed: memory holds these points (24 bytes per case), not the records.
     let mut pts: Vec<(f64, f64, f64)> = Vec::new();
     let mut known = false;
-    let mut seen = vec![false; count];
+    let mut seen = vec![false; sweep.count];
     let mut with_outputs: Option<Value> = None;
     let (mut n_in_dir, mut n_failed) = (0usize, 0usize);
     super::records::scan(&dir.join(super::runner::RESULTS), |line| {
@@ -329,8 +328,8 @@ fn scan_points(
         let Some(v) = out.and_then(Value::as_f64).filter(|v| v.is_finite()) else {
             return Ok(());
         };
-        let x = l["inputs"][&paths[ix]].as_f64().unwrap_or(f64::NAN);
-        let y = iy.map_or(0.0, |iy| l["inputs"][&paths[iy]].as_f64().unwrap_or(f64::NAN));
+        let x = sweep.input_coordinate(ix, &l["inputs"][&sweep.paths[ix]]);
+        let y = iy.map_or(0.0, |iy| sweep.input_coordinate(iy, &l["inputs"][&sweep.paths[iy]]));
         pts.push((x, y, v));
         Ok(())
     })?;

@@ -165,7 +165,7 @@ impl SweepRunner<'_> {
             (BackendChoice::Gpu | BackendChoice::Auto, Some(b)) => {
                 (b, format!("test backend of {}", super::faults::ENV))
             }
-            _ => super::backend_choice::make_backend_for_rig(self.backend, &self.sweep.base_config())?,
+            _ => super::backend_choice::make_backend_for_rig(self.backend, &self.sweep.backend_config())?,
         };
         if self.backend == BackendChoice::Auto {
             eprintln!("backend {why}");

@@ -105,7 +105,7 @@ impl SweepSpec {
 }
 
 /// One swept config key and its values. Give exactly one of `values`, `range`,
-/// `linspace`, `uniform`.
+/// `linspace`, `uniform` (numeric keys) or `choices` (a key that holds a name).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Axis {
@@ -124,6 +124,10 @@ pub struct Axis {
     /// A continuous interval for a Latin hypercube.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub uniform: Option<Bounds>,
+    /// The names of a key that holds one, in the order swept, e.g.
+    /// `bearings.pinion.model`: `["rhode_li", "jfo_2d"]` (the cases record the name).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub choices: Option<Vec<String>>,
 }
 
 /// A stepped range.
@@ -206,6 +210,9 @@ pub struct Sweep {
     pub integer: Vec<bool>,
     /// Per axis (grid and Latin hypercube).
     pub domains: Vec<AxisDomain>,
+    /// Per path: the names of a choice axis (its case values are their indices 0, 1,
+    /// …), `None` for a numeric key.
+    pub choices: Vec<Option<Vec<String>>>,
     /// Precomputed values per case (Latin hypercube and case lists).
     pub(crate) table: Option<Vec<Vec<f64>>>,
     /// Number of cases.
@@ -250,6 +257,7 @@ impl Sweep {
             paths: e.paths,
             integer: e.integer,
             domains: e.domains,
+            choices: e.choices,
             table: e.table,
             count: e.count,
         })

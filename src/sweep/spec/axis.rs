@@ -2,14 +2,15 @@
 //! or those a Latin hypercube picks from) or its interval (a Latin hypercube's), and
 //! each value (or both bounds) probed alone on the base config.
 
-use super::super::json_path::{apply_number, config_from_value, error_is_about, fmt_num, round_sig};
+use super::super::json_path::{apply_number, apply_text, config_from_value, error_is_about, fmt_num, round_sig};
 use super::super::{SpecKind, SweepError};
 use super::steps::{rounded_steps, step_count};
 use super::{is_integer_key, Axis, AxisDomain, SweepSpec, HARD_CASE_LIMIT};
 use serde_json::Value;
 
-/// Per axis of a spec: its path, whether it is an integer key, its domain.
-pub(super) type CheckedAxes = (Vec<String>, Vec<bool>, Vec<AxisDomain>);
+/// Per axis of a spec: its path, whether it is an integer key, its domain, and the
+/// names of a choice axis.
+pub(super) type CheckedAxes = (Vec<String>, Vec<bool>, Vec<AxisDomain>, Vec<Option<Vec<String>>>);
 
 /// The checked axes of a grid or Latin-hypercube spec: per axis its path, whether the
 /// path is an integer key of the base, and its domain. Each value (or both bounds of
@@ -18,6 +19,7 @@ pub(super) fn checked_axes(spec: &SweepSpec, base: &Value, lhs: bool) -> Result<
     let mut paths: Vec<String> = Vec::new();
     let mut integer = Vec::new();
     let mut domains = Vec::new();
+    let mut choices = Vec::new();
     for (i, ax) in spec.axes.iter().enumerate() {
         let key = format!("axes[{i}]");
         if ax.path.trim().is_empty() {
@@ -39,6 +41,14 @@ pub(super) fn checked_axes(spec: &SweepSpec, base: &Value, lhs: bool) -> Result<
         }
         let int = is_integer_key(base, &ax.path);
         let dom = axis_domain(ax, &key, lhs)?;
+        if let Some(names) = &ax.choices {
+            check_choices(names, &key, &ax.path, base)?;
+            paths.push(ax.path.clone());
+            integer.push(false);
+            domains.push(dom);
+            choices.push(Some(names.clone()));
+            continue;
+        }
         // Every value (or both bounds) applied alone onto the base must be valid for this key.
         let probes: Vec<(String, f64)> = match &dom {
             AxisDomain::Discrete(v) => {
@@ -88,8 +98,34 @@ pub(super) fn checked_axes(spec: &SweepSpec, base: &Value, lhs: bool) -> Result<
         paths.push(ax.path.clone());
         integer.push(int);
         domains.push(dom);
+        choices.push(None);
     }
-    Ok((paths, integer, domains))
+    Ok((paths, integer, domains, choices))
+}
+
+/// Each name of a choice axis applied alone onto `base` must be valid for its key
+/// (`axes[i].choices[j]` names the one that is not, with the config's own error).
+fn check_choices(names: &[String], key: &str, path: &str, base: &Value) -> Result<(), SweepError> {
+    for (j, name) in names.iter().enumerate() {
+        let k = format!("{key}.choices[{j}]");
+        if names[..j].contains(name) {
+            return Err(SweepError::invalid(k, name, "given twice"));
+        }
+        let mut v = base.clone();
+        apply_text(&mut v, &k, path, name)?;
+        if let Err(source) = config_from_value(v) {
+            if error_is_about(source.key(), path) {
+                return Err(SweepError::Config {
+                    spec: SpecKind::Sweep,
+                    key: k,
+                    path: path.to_string(),
+                    value: name.clone(),
+                    source: Box::new(source),
+                });
+            }
+        }
+    }
+    Ok(())
 }
 
 fn finite(key: &str, x: f64) -> Result<f64, SweepError> {
@@ -107,6 +143,7 @@ pub(super) fn axis_domain(ax: &Axis, key: &str, lhs: bool) -> Result<AxisDomain,
         ax.range.is_some(),
         ax.linspace.is_some(),
         ax.uniform.is_some(),
+        ax.choices.is_some(),
     ]
     .iter()
     .filter(|&&b| b)
@@ -115,8 +152,25 @@ pub(super) fn axis_domain(ax: &Axis, key: &str, lhs: bool) -> Result<AxisDomain,
         return Err(SweepError::invalid(
             key,
             format!("`{}` with {given} value kinds", ax.path),
-            "give exactly one of values, range, linspace, uniform",
+            "give exactly one of values, range, linspace, uniform, choices",
         ));
+    }
+    if let Some(names) = &ax.choices {
+        if names.is_empty() {
+            return Err(SweepError::invalid(
+                format!("{key}.choices"),
+                "[]",
+                "list at least one name",
+            ));
+        }
+        if names.len() > HARD_CASE_LIMIT {
+            return Err(SweepError::invalid(
+                format!("{key}.choices"),
+                names.len(),
+                "too many names",
+            ));
+        }
+        return Ok(AxisDomain::Discrete((0..names.len()).map(|j| j as f64).collect()));
     }
     if let Some(v) = &ax.values {
         if v.is_empty() {

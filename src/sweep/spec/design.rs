@@ -17,6 +17,7 @@ pub(super) struct Expansion {
     pub paths: Vec<String>,
     pub integer: Vec<bool>,
     pub domains: Vec<AxisDomain>,
+    pub choices: Vec<Option<Vec<String>>>,
     pub table: Option<Vec<Vec<f64>>>,
     pub count: usize,
 }
@@ -142,6 +143,7 @@ pub(super) fn case_list(
     }
     Ok(Expansion {
         count: rows.len(),
+        choices: vec![None; all.len()],
         paths: all,
         integer,
         domains: Vec::new(),
@@ -153,7 +155,7 @@ pub(super) fn case_list(
 /// hypercube over the checked axes.
 pub(super) fn axes_design(spec: &SweepSpec, design: &Design, base: &Value) -> Result<Expansion, SweepError> {
     let lhs = matches!(design, Design::LatinHypercube { .. });
-    let (paths, integer, domains) = checked_axes(spec, base, lhs)?;
+    let (paths, integer, domains, choices) = checked_axes(spec, base, lhs)?;
     let (table, count) = match design {
         Design::LatinHypercube { samples, seed } => {
             if spec.axes.is_empty() {
@@ -194,6 +196,7 @@ pub(super) fn axes_design(spec: &SweepSpec, design: &Design, base: &Value) -> Re
         paths,
         integer,
         domains,
+        choices,
         table,
         count,
     })
