@@ -283,7 +283,7 @@ fn a_sweep_compares_the_film_models_case_by_case() {
     );
     let o = sweep(&write_spec(&dir, "num.json", &numbers), &dir.join("num"), &[]);
     assert_eq!(o.status.code(), Some(2), "{}", err(&o));
-    assert!(err(&o).contains("sweep it with `choices`"), "{}", err(&o));
+    assert!(err(&o).contains("sweep a name with `choices`"), "{}", err(&o));
     let o = sweep(&f, &dir.join("gpu"), &["--backend", "gpu"]);
     assert_eq!(o.status.code(), Some(2), "{}", err(&o));
     assert!(

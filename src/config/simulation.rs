@@ -58,7 +58,9 @@ fn default_linear_bearing() -> f64 {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum BearingModel {
-    /// Full nonlinear Reynolds (Rhode–Li) forces at every Newton iteration (the paper's).
+    /// Full nonlinear film forces at every Newton iteration, from each bearing's film
+    /// model (`bearings.<shaft>.model`: Rhode–Li, the paper's, by default; or the 2-D
+    /// mass-conserving film).
     #[default]
     Reynolds,
     /// Linear springs of `linear_bearing_stiffness_n_per_m` about the static journal

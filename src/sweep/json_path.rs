@@ -175,7 +175,7 @@ pub fn apply_number(root: &mut Value, key: &str, path: &str, x: f64) -> Result<(
             }
         }
         Value::Number(_) | Value::Null => number(x),
-        Value::String(_) => return Err(err("is a name, not a number: sweep it with `choices`".into())),
+        Value::String(_) => return Err(err("is a string, not a number: sweep a name with `choices`".into())),
         other => return Err(err(format!("is {}, not a number", kind(other)))),
     };
     *cur = new;
