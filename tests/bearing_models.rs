@@ -292,3 +292,21 @@ fn a_sweep_compares_the_film_models_case_by_case() {
         err(&o)
     );
 }
+
+/// `gearsweep bench --films` measures both film models on the CPU backend: one row per
+/// model and batch size, every rate positive and finite (a behaviour check; the
+/// figures themselves are in docs/bearing-2d.md and docs/PERFORMANCE.md).
+#[test]
+fn bench_films_gives_a_row_per_model() {
+    let (code, out, err) = gearsweep(&["bench", "--films", "--sizes", "1", "--min-time-s", "0", "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let rows: Vec<serde_json::Value> = serde_json::from_str(&out).unwrap();
+    let films: Vec<&str> = rows.iter().map(|r| r["film"].as_str().unwrap()).collect();
+    assert_eq!(films, ["rhode_li", "jfo_2d"], "{out}");
+    for r in &rows {
+        for k in ["fields_per_s", "tangent_fields_per_s"] {
+            let x = r[k].as_f64().unwrap();
+            assert!(x.is_finite() && x > 0.0, "{k} = {x}: {r}");
+        }
+    }
+}

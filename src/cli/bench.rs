@@ -66,6 +66,10 @@ pub struct Args {
     /// with an instantly answering backend (run under `taskset -c 1` for one core).
     #[arg(long)]
     paper_case: Option<f64>,
+    /// Instead: bearing fields per second of both film models (rhode_li, jfo_2d) on the
+    /// CPU backend, at `--sizes` cases of the paper rig's four bearings.
+    #[arg(long)]
+    films: bool,
     /// Instead: list the adapters wgpu finds (name, driver, backend, device type,
     /// whether it is a software adapter) and exit.
     #[arg(long)]
@@ -307,6 +311,13 @@ pub fn run(a: Args) -> Result<ExitCode> {
             })
             .collect();
         super::print_json(&rows)?;
+        return Ok(ExitCode::SUCCESS);
+    }
+    if a.films {
+        let rows = super::bench_film::film_rows(&a.sizes, a.min_time_s)?;
+        if a.json {
+            super::print_json(&rows)?;
+        }
         return Ok(ExitCode::SUCCESS);
     }
     if let Some(speed) = a.paper_case {
