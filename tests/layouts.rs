@@ -142,3 +142,43 @@ fn mesh_contact_layouts_match() {
     assert_eq!(bindings(&m).len(), 6, "mesh_contact: 6 bindings");
     assert!(bad.is_empty(), "{} layout mismatches:\n{}", bad.len(), bad.join("\n"));
 }
+
+#[test]
+fn film2d_layouts_match() {
+    use gearsweep::kernels::film2d::{FilmOut, FilmQuery, FilmSlot};
+    let m = parse(gearsweep::kernels::FILM2D_WGSL);
+    let mut bad = Vec::new();
+    check(
+        &m,
+        "film2d",
+        &[
+            layout!(DispatchParams, "DispatchParams", [base, count, nodes, reserved]),
+            layout!(
+                FilmSlot,
+                "FilmSlot",
+                [groove_angle, dz, nodes, axial, groove, max_sweeps, tol, sor]
+            ),
+            layout!(FilmQuery, "FilmQuery", [ex, ey, vx, vy, omega, supply, slot, reserved]),
+            layout!(
+                FilmOut,
+                "FilmOut",
+                [fx, fy, p_max, k_max, cavitated, sweeps, status, change]
+            ),
+        ],
+        &mut bad,
+    );
+    let b = bindings(&m);
+    let kinds: Vec<&str> = b.iter().map(|(_, k)| k.as_str()).collect();
+    assert_eq!(
+        kinds,
+        [
+            "Uniform",
+            "Storage { access: StorageAccess(LOAD) }",
+            "Storage { access: StorageAccess(LOAD) }",
+            "Storage { access: StorageAccess(LOAD | STORE) }",
+            "Storage { access: StorageAccess(LOAD | STORE) }",
+        ],
+        "film2d bindings: {b:?}"
+    );
+    assert!(bad.is_empty(), "{bad:#?}");
+}

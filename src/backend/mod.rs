@@ -12,6 +12,7 @@
 
 pub mod factory;
 pub mod faults;
+pub mod film_pack;
 pub mod mesh_pack;
 pub mod reynolds_pack;
 

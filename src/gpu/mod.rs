@@ -12,6 +12,7 @@ mod context;
 mod error;
 mod executor;
 mod executor_trait;
+mod film2d;
 mod pipeline;
 mod recording;
 
@@ -21,3 +22,4 @@ pub use context::{adapters, auto_probe, hardware_available, AdapterChoice, GpuCo
 pub use error::GpuError;
 pub use executor::{GpuKernels, StageTimings};
 pub use executor_trait::KernelExecutor;
+pub use film2d::FilmKernel;

@@ -12,8 +12,10 @@
 //! |---|---|---|
 //! | Reynolds field + tangents | `shaders/reynolds.wgsl` | [`reynolds`] |
 //! | mesh-slice contact + K_M/F_M reduction | `shaders/mesh_contact.wgsl` | [`mesh_contact`] |
+//! | 2-D mass-conserving film (p–θ, red–black) | `shaders/film2d.wgsl` | [`film2d`] |
 
 pub mod error;
+pub mod film2d;
 pub mod mesh_contact;
 pub mod reynolds;
 
@@ -25,6 +27,11 @@ pub const COMMON_WGSL: &str = include_str!("../../shaders/common.wgsl");
 pub const REYNOLDS_WGSL: &str = concat!(
     include_str!("../../shaders/common.wgsl"),
     include_str!("../../shaders/reynolds.wgsl")
+);
+/// Full WGSL source of the 2-D film kernel (common helpers prepended).
+pub const FILM2D_WGSL: &str = concat!(
+    include_str!("../../shaders/common.wgsl"),
+    include_str!("../../shaders/film2d.wgsl")
 );
 /// Full WGSL source of the mesh-contact kernel (common helpers prepended).
 pub const MESH_CONTACT_WGSL: &str = concat!(
