@@ -293,20 +293,36 @@ fn a_sweep_compares_the_film_models_case_by_case() {
     );
 }
 
-/// `gearsweep bench --films` measures both film models on the CPU backend: one row per
-/// model and batch size, every rate positive and finite (a behaviour check; the
-/// figures themselves are in docs/bearing-2d.md and docs/PERFORMANCE.md).
+/// `gearsweep bench --films` measures both film models on the CPU backend (one row per
+/// model and batch size, every rate positive and finite) and the 2-D film's kernel on
+/// its twin and, where an adapter opens (lavapipe in CI), on the GPU, with the sweeps
+/// per field (a behaviour check; the figures are in docs/bearing-2d.md and
+/// docs/PERFORMANCE.md).
 #[test]
-fn bench_films_gives_a_row_per_model() {
+fn bench_films_gives_a_row_per_model_and_kernel() {
     let (code, out, err) = gearsweep(&["bench", "--films", "--sizes", "1", "--min-time-s", "0", "--json"]);
     assert_eq!(code, 0, "{err}");
     let rows: Vec<serde_json::Value> = serde_json::from_str(&out).unwrap();
-    let films: Vec<&str> = rows.iter().map(|r| r["film"].as_str().unwrap()).collect();
-    assert_eq!(films, ["rhode_li", "jfo_2d"], "{out}");
-    for r in &rows {
+    let cpu: Vec<&str> = rows
+        .iter()
+        .filter(|r| r["backend"].as_str().unwrap().starts_with("cpu"))
+        .map(|r| r["film"].as_str().unwrap())
+        .collect();
+    assert_eq!(cpu, ["rhode_li", "jfo_2d"], "{out}");
+    for r in rows.iter().filter(|r| r["backend"].as_str().unwrap().starts_with("cpu")) {
         for k in ["fields_per_s", "tangent_fields_per_s"] {
             let x = r[k].as_f64().unwrap();
             assert!(x.is_finite() && x > 0.0, "{k} = {x}: {r}");
         }
+    }
+    let kernel: Vec<&serde_json::Value> = rows.iter().filter(|r| r["sweeps_per_field"].is_number()).collect();
+    assert!(
+        kernel.iter().any(|r| r["backend"].as_str().unwrap().starts_with("twin")),
+        "{out}"
+    );
+    for r in kernel {
+        assert_eq!(r["film"], "jfo_2d");
+        assert!(r["fields_per_s"].as_f64().unwrap() > 0.0, "{r}");
+        assert!(r["sweeps_per_field"].as_f64().unwrap() >= 1.0, "{r}");
     }
 }

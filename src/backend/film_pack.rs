@@ -3,7 +3,8 @@
 //! the SI force of a kernel output.
 
 use crate::bearing::{Bearing, BearingError, MassConservingFilm};
-use crate::kernels::film2d::{FilmOut, FilmQuery, FilmSlot, MAX_FILM_NODES, MAX_FILM_THETA};
+use crate::kernels::film2d::MAX_FILM_THETA;
+pub use crate::kernels::film2d::{film2d_twin, FilmOut, FilmQuery, FilmSlot, FILM_OK, MAX_FILM_NODES};
 
 /// Sweeps allowed per solve: a cold field on the default grid needs a few hundred.
 pub const FILM_MAX_SWEEPS: u32 = 20_000;
@@ -58,6 +59,16 @@ pub fn query_of(bearing: &Bearing, slot: u32, pos: [f64; 2], vel: [f64; 2], omeg
         reserved: 0,
     };
     (q, s)
+}
+
+/// Cold fields of `slots` slots for the twin (P̂ = 0, s = 1), as the device's
+/// [`crate::gpu::FilmKernel::set_slots`] starts them.
+pub fn cold_fields(slots: usize) -> Vec<f32> {
+    let mut f = vec![0.0f32; 2 * MAX_FILM_NODES * slots];
+    for x in f.chunks_mut(2 * MAX_FILM_NODES) {
+        x[MAX_FILM_NODES..].iter_mut().for_each(|v| *v = 1.0);
+    }
+    f
 }
 
 /// 6μR²/c² (Pa·s), as [`MassConservingFilm::pressure_scale`].
