@@ -8,7 +8,7 @@ fn main() {
     let common_path = Path::new("shaders/common.wgsl");
     println!("cargo:rerun-if-changed={}", common_path.display());
     let common = std::fs::read_to_string(common_path).expect("shaders/common.wgsl");
-    for kernel in ["reynolds", "mesh_contact"] {
+    for kernel in ["reynolds", "mesh_contact", "film2d"] {
         let path = format!("shaders/{kernel}.wgsl");
         println!("cargo:rerun-if-changed={path}");
         let body = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
