@@ -13,9 +13,18 @@ use crate::gpu::KernelExecutor;
 use crate::kernels::mesh_contact as mesh_kernel;
 use rayon::prelude::*;
 
-impl<E: KernelExecutor> Backend for BatchBackend<E> {
+impl<E: KernelExecutor + 'static> Backend for BatchBackend<E> {
     fn name(&self) -> String {
         self.exec.name()
+    }
+
+    /// A backend on the executor's sibling ([`KernelExecutor::sibling`]: the same
+    /// device, buffers of its own), with this one's grid and per-slice-output setting.
+    fn split(&self) -> Option<Box<dyn Backend>> {
+        let mut b = BatchBackend::with_executor(self.exec.sibling()?);
+        b.nodes = self.nodes;
+        b.slice_outputs = self.slice_outputs;
+        Some(Box::new(b))
     }
 
     fn failure(&self) -> Option<String> {

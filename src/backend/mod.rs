@@ -22,8 +22,10 @@ pub use factory::{build as build_backend, build_explained as build_backend_expla
 mod batch_backend;
 mod batch_evaluate;
 mod cpu;
+mod simulated;
 
 pub use batch_backend::{BatchBackend, GpuBackend, HostTimings, TwinBackend};
+pub use simulated::{SimulatedDevice, SimulatedSubmission, SimulatedTimings};
 pub use cpu::CpuBackend;
 
 use crate::bearing::{Bearing, BearingError};
@@ -81,6 +83,15 @@ pub trait Backend: Send {
     /// rather than retry on it (a lost device stays lost; a time-out would cost as much
     /// again). Default: never (the CPU backend).
     fn failure(&self) -> Option<String> {
+        None
+    }
+    /// A second backend of the same kind for the other half of a lockstep batch that
+    /// [`crate::dynamics::run_batch`] runs on two threads (the host integrating one half
+    /// while the device evaluates the other's Newton iteration): on the same device
+    /// where there is one, with its own slots (none declared) and warm fields, so that
+    /// each case's answers are those it gets in the whole batch on this backend, bit for
+    /// bit. `None` (the default): the batch runs as one lockstep on this backend.
+    fn split(&self) -> Option<Box<dyn Backend>> {
         None
     }
 }

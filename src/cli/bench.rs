@@ -66,6 +66,20 @@ pub struct Args {
     /// with an instantly answering backend (run under `taskset -c 1` for one core).
     #[arg(long)]
     paper_case: Option<f64>,
+    /// Instead: the overlap of host and device — the design-map batch (`--sweep-cases`,
+    /// `--sweep-mesh-periods`) in lockstep as 1 and/or 2 halves that ping-pong, wall per
+    /// case-step vs the sum of its stages (host + device wait), on `--backend gpu|twin`
+    /// or the simulated device (answering from `--backend cpu|twin`, default cpu).
+    #[arg(long, value_delimiter = ',')]
+    pipeline_halves: Option<Vec<usize>>,
+    /// The overlap bench on a simulated device (the kernels' CPU twins answering at a
+    /// device's pace): its latency per submission (µs; default 0).
+    #[arg(long)]
+    simulate_device_latency_us: Option<f64>,
+    /// The simulated device's Reynolds fields per second on its one queue (default:
+    /// unlimited).
+    #[arg(long)]
+    simulate_device_fields_per_s: Option<f64>,
     /// Instead: list the adapters wgpu finds (name, driver, backend, device type,
     /// whether it is a software adapter) and exit.
     #[arg(long)]
@@ -292,6 +306,33 @@ fn max_cases_per_submission(g: &gearsweep::gpu::GpuKernels) -> u64 {
     n
 }
 
+/// `gearsweep bench --pipeline-halves …` / `--simulate-device-*`
+/// ([`super::bench_overlap`]): prints each row on stderr (and the rows as JSON).
+fn overlap(a: &Args) -> Result<ExitCode> {
+    let simulated = a.simulate_device_latency_us.is_some() || a.simulate_device_fields_per_s.is_some();
+    let plan = super::bench_overlap::Plan {
+        backend: match (a.backend.as_str(), simulated) {
+            ("all", true) => "cpu".into(),
+            ("all", false) => "gpu".into(),
+            (b, _) => b.to_string(),
+        },
+        adapter: a.adapter.clone(),
+        latency_us: a.simulate_device_latency_us,
+        fields_per_s: a.simulate_device_fields_per_s,
+        halves: a.pipeline_halves.clone().unwrap_or_else(|| vec![1, 2]),
+        cases: a.sweep_cases,
+        mesh_periods: a.sweep_mesh_periods,
+    };
+    let rows = super::bench_overlap::run(&plan)?;
+    for r in &rows {
+        eprintln!("{}", r.summary());
+    }
+    if a.json {
+        super::print_json(&rows)?;
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
 /// Runs `gearsweep bench`.
 pub fn run(a: Args) -> Result<ExitCode> {
     if a.adapters {
@@ -319,6 +360,9 @@ pub fn run(a: Args) -> Result<ExitCode> {
         return Ok(ExitCode::SUCCESS);
     }
     super::backend::apply_device_timeout(a.device_timeout_s)?;
+    if a.pipeline_halves.is_some() || a.simulate_device_latency_us.is_some() || a.simulate_device_fields_per_s.is_some() {
+        return overlap(&a);
+    }
     let kinds: Vec<&str> = match a.backend.as_str() {
         "cpu" => vec!["cpu"],
         "gpu" => vec!["gpu"],

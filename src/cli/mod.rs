@@ -6,6 +6,7 @@ mod bearing;
 mod bearing_figure;
 mod bench;
 mod bench_case;
+mod bench_overlap;
 mod calibrate;
 mod dry_run_memory;
 mod export;

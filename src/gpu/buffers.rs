@@ -94,10 +94,17 @@ pub fn device_timeout() -> Result<std::time::Duration, GpuError> {
     }
 }
 
-/// Maps the first `bytes` of each staging buffer and waits (poll) until all are ready,
-/// at most the context's timeout; then returns the error the device reported meanwhile,
-/// if any (validation, out of memory, device lost: [`GpuContext::device_error`]).
-pub(super) fn map_wait(ctx: &GpuContext, bufs: &[(&wgpu::Buffer, u64)], what: &'static str) -> Result<(), GpuError> {
+/// Maps the first `bytes` of each staging buffer and waits (poll) until the submission
+/// `index` (whose copies fill them) is done and all are ready, at most the context's
+/// timeout — only that submission, not another thread's on the same queue; then returns
+/// the error the device reported meanwhile, if any (validation, out of memory, device
+/// lost: [`GpuContext::device_error`]).
+pub(super) fn map_wait(
+    ctx: &GpuContext,
+    index: wgpu::SubmissionIndex,
+    bufs: &[(&wgpu::Buffer, u64)],
+    what: &'static str,
+) -> Result<(), GpuError> {
     let (tx, rx) = std::sync::mpsc::channel();
     let mut pending = 0;
     for (b, bytes) in bufs {
@@ -112,7 +119,7 @@ pub(super) fn map_wait(ctx: &GpuContext, bufs: &[(&wgpu::Buffer, u64)], what: &'
     }
     ctx.device
         .poll(wgpu::PollType::Wait {
-            submission_index: None,
+            submission_index: Some(index),
             timeout: Some(ctx.timeout),
         })
         .map_err(|e| match e {

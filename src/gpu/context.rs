@@ -36,8 +36,9 @@ impl AdapterChoice {
     }
 }
 
-/// An open device and what it is.
-#[derive(Debug)]
+/// An open device and what it is. A clone shares the device, its queue and its error
+/// record (wgpu handles and an `Arc`), with a timeout of its own.
+#[derive(Debug, Clone)]
 pub struct GpuContext {
     /// The device.
     pub device: wgpu::Device,

@@ -88,9 +88,14 @@ impl GpuKernels {
             crate::kernels::MESH_CONTACT_WGSL,
             &[true, true, false, false, true],
         )?;
+        Ok(Self::on(ctx, reynolds, mesh))
+    }
+
+    /// The executor of compiled kernels on `ctx`, with empty buffers and no slots.
+    fn on(ctx: GpuContext, reynolds: Kernel, mesh: Kernel) -> Self {
         let d = &ctx.device;
         let max_groups = ctx.limits.max_compute_workgroups_per_dimension;
-        Ok(GpuKernels {
+        GpuKernels {
             params: Grow::new(
                 d,
                 "dispatch params",
@@ -122,7 +127,7 @@ impl GpuKernels {
             slot_marks: Vec::new(),
             failed: None,
             timings: StageTimings::default(),
-        })
+        }
     }
 
     /// The context (adapter info, limits).
@@ -276,6 +281,19 @@ impl KernelExecutor for GpuKernels {
     fn run(&mut self, b: &mut KernelBatch) -> Result<(), GpuError> {
         self.guarded(|s| s.run_now(b))
     }
+
+    /// An executor on the same device and queue with the same compiled pipelines
+    /// (no recompilation: a few 256-byte buffers), its own buffers and warm fields,
+    /// this one's timeout, dispatch and binding caps, poison setting and failure.
+    /// Each waits for its own submissions only, so two threads may submit in turn.
+    fn sibling(&self) -> Option<Self> {
+        let mut s = Self::on(self.ctx.clone(), self.reynolds.clone(), self.mesh.clone());
+        s.max_groups = self.max_groups;
+        s.poison = self.poison;
+        s.binding_cap = self.binding_cap;
+        s.failed = self.failed.clone();
+        Some(s)
+    }
 }
 
 impl GpuKernels {
@@ -308,8 +326,8 @@ impl GpuKernels {
         if bytes > 0 {
             enc.copy_buffer_to_buffer(&self.fields.buf, 0, &self.r_stage.buf, 0, bytes);
         }
-        self.ctx.queue.submit([enc.finish()]);
-        map_wait(&self.ctx, &[(&self.r_stage.buf, bytes)], "warm fields")?;
+        let index = self.ctx.queue.submit([enc.finish()]);
+        map_wait(&self.ctx, index, &[(&self.r_stage.buf, bytes)], "warm fields")?;
         let mut out = Vec::new();
         self.read(&self.r_stage, n, "warm fields", &mut out)?;
         Ok(out)
@@ -457,9 +475,10 @@ impl GpuKernels {
         if r.so_bytes > 0 {
             enc.copy_buffer_to_buffer(&self.s_out.buf, 0, &self.s_stage.buf, 0, r.so_bytes);
         }
-        q.submit([enc.finish()]);
+        let index = q.submit([enc.finish()]);
         map_wait(
             &self.ctx,
+            index,
             &[
                 (&self.r_stage.buf, r.ro_bytes),
                 (&self.m_stage.buf, r.mo_bytes),

@@ -20,6 +20,18 @@ pub trait KernelExecutor: Send {
     fn max_binding_bytes(&self) -> u64 {
         u64::MAX
     }
+    /// A second executor on the same device, for the other half of a lockstep batch
+    /// run on two threads ([`crate::backend::Backend::split`]): its own buffers, warm
+    /// fields and slots (none declared), the device, its queue, the compiled
+    /// pipelines, the device timeout and the device's error record shared, so a
+    /// device failure seen by one is seen by both. `None` (the default): no such
+    /// executor, the batch runs as one.
+    fn sibling(&self) -> Option<Self>
+    where
+        Self: Sized,
+    {
+        None
+    }
 }
 
 impl KernelExecutor for TwinKernels {
@@ -37,5 +49,11 @@ impl KernelExecutor for TwinKernels {
 
     fn run(&mut self, batch: &mut KernelBatch) -> Result<(), GpuError> {
         Ok(TwinKernels::run(self, batch)?)
+    }
+
+    /// Fresh twins (no slots): each query's answer depends on its own slot's warm
+    /// field alone, so the cases of a half get the answers they get in the whole batch.
+    fn sibling(&self) -> Option<Self> {
+        Some(TwinKernels::new())
     }
 }

@@ -5,8 +5,9 @@
 use super::{GpuContext, GpuError};
 use crate::kernels::DispatchParams;
 
-/// One kernel: pipeline and bind-group layout (uniform + storage buffers).
-#[derive(Debug)]
+/// One kernel: pipeline and bind-group layout (uniform + storage buffers); a clone
+/// shares them (wgpu handles), as the sibling executors of one device do.
+#[derive(Debug, Clone)]
 pub(super) struct Kernel {
     pub(super) name: &'static str,
     pub(super) pipeline: wgpu::ComputePipeline,

@@ -27,6 +27,13 @@ pub struct RunOptions {
     /// iteration and a constant-velocity predictor (no reuse across steps), for
     /// checking the default path against it.
     pub reference_newton: bool,
+    /// Halves of a lockstep batch that ping-pong on two threads (the host integrating
+    /// one while the device evaluates the other's Newton iteration; results
+    /// bit-identical): `None` (the default) two where the backend gives a second
+    /// instance on its device ([`crate::backend::Backend::split`]: the GPU's, the
+    /// twins', the simulated device), else one; `Some(1)` always one lockstep;
+    /// `Some(2)` (or more: two) two where the backend can.
+    pub pipeline_halves: Option<usize>,
 }
 
 /// Output accumulators over the window.

@@ -1,9 +1,9 @@
-//! The lockstep scheduling of a batch: the cases' set-ups, then per Newton iteration
+//! The lockstep stepping of a batch: the cases' set-ups, then per Newton iteration
 //! all unconverged cases' queries in one backend call, the updates and closings in
-//! parallel, the recovery of the failed steps; and the one-case-per-thread path of
-//! the CPU backend.
+//! parallel, the recovery of the failed steps (the scheduling over it: `schedule.rs`).
 
 use super::case::{CaseRun, RunOptions};
+use super::peer::Peer;
 use crate::backend::Backend;
 use crate::batch::{BearingAnswer, BearingQuery, MeshAnswer, MeshQuery};
 use crate::bearing::BearingError;
@@ -14,73 +14,19 @@ use crate::dynamics::DynamicsError;
 use rayon::prelude::*;
 use std::time::Instant;
 
-/// Runs a batch of cases on `backend`. Every case gets a result; a failed case's
-/// status says why, and its history is empty.
-///
-/// On a backend that answers one case as well alone as in a batch
-/// ([`Backend::for_one_case`]: the CPU backend), the cases do not advance in
-/// lockstep: each runs whole (set-up, steps, halvings) on one thread with a backend
-/// of its own, the threads taking cases as they free up (rayon's work stealing), so no
-/// core waits at a Newton iteration or a step for the batch's slowest case, and only
-/// about one case per thread is in flight. Each case's `wall_time_s` is then its own.
-/// On the other backends (the GPU's, its twin) the batch runs in lockstep, all
-/// unconverged cases' queries in one call per Newton iteration; `wall_time_s` is then
-/// the case's own clock: its own set-up, its share of each lockstep step it ran in
-/// (the step's wall time over the cases running in it) and its own step-halving
-/// recoveries; `--case-timeout-s` limits that clock, so a slow case times out alone.
-/// A backend that fails as a whole ([`Backend::failure`]: a lost device) ends the
-/// batch at once, every unfinished case failing with
-/// [`DynamicsError::BackendFailed`] (the machine's failure, rerun by the caller on
-/// another backend), none sent through step halving on the failed backend.
-///
-/// A batch of one case on such a backend runs on the caller's thread with a backend of
-/// its own too: the shared CPU backend spreads a call's four bearings over rayon's
-/// pool, and handing four 2 µs fields to the pool and waiting for them twice per
-/// Newton iteration cost more than the fields (≈ 4 context switches per step; measured
-/// on the paper case at 550 rad/s, 2-core sandbox: 41 → 24 µs per case-step, results
-/// bit-identical).
-pub fn run_batch(
-    specs: &[CaseSpec],
-    backend: &mut dyn Backend,
-    opts: &RunOptions,
-) -> Vec<(CaseResult, Vec<HistoryRow>)> {
-    if specs.len() == 1 {
-        if let Some(mut own) = backend.for_one_case() {
-            return run_lockstep(specs, own.as_mut(), opts);
-        }
-    }
-    if specs.len() > 1 {
-        let own: Option<Vec<Box<dyn Backend>>> = specs.iter().map(|_| backend.for_one_case()).collect();
-        if let Some(mut own) = own {
-            return specs
-                .par_iter()
-                .zip(own.par_iter_mut())
-                .with_max_len(1)
-                .map(|(s, b)| run_lockstep(std::slice::from_ref(s), b.as_mut(), opts).remove(0))
-                .collect();
-        }
-    }
-    run_lockstep(specs, backend, opts)
+/// Every case of `specs` failed with `err` (the backend refused the batch's bearings).
+pub(super) fn failed_all(specs: &[CaseSpec], err: &DynamicsError) -> Vec<(CaseResult, Vec<HistoryRow>)> {
+    specs
+        .iter()
+        .map(|s| (failed_result(s, err, 0.0), Vec::new()))
+        .collect()
 }
 
-/// [`run_batch`] in lockstep: the cases' set-ups in parallel, then at every Newton
-/// iteration all unconverged cases' bearings and meshes in one backend call, the
-/// Newton updates and the step closings in parallel over the cases. Each case's
-/// `wall_time_s` is its own clock ([`Stepped::clocks`]).
-fn run_lockstep(
-    specs: &[CaseSpec],
-    backend: &mut dyn Backend,
-    opts: &RunOptions,
-) -> Vec<(CaseResult, Vec<HistoryRow>)> {
-    let Stepped { runs, errors, clocks } = match step_lockstep(specs, backend, opts) {
-        Ok(stepped) => stepped,
-        Err(err) => {
-            return specs
-                .iter()
-                .map(|s| (failed_result(s, &err, 0.0), Vec::new()))
-                .collect()
-        }
-    };
+/// The results of the cases of `specs` as the step loop left them (`st`, in the same
+/// order): a run to its end gives its result and history, an unfinished one
+/// [`DynamicsError::Incomplete`], a failed one its error; each with its clock.
+pub(super) fn results(specs: &[CaseSpec], st: Stepped) -> Vec<(CaseResult, Vec<HistoryRow>)> {
+    let Stepped { runs, errors, clocks } = st;
     specs
         .iter()
         .enumerate()
@@ -100,35 +46,62 @@ fn run_lockstep(
 }
 
 /// The cases of a lockstep batch as [`step_lockstep`] leaves them.
-struct Stepped {
+pub(super) struct Stepped {
     /// Each case's run at its end (`None` once it failed).
-    runs: Vec<Option<CaseRun>>,
+    pub(super) runs: Vec<Option<CaseRun>>,
     /// Each failed case's error.
-    errors: Vec<Option<DynamicsError>>,
+    pub(super) errors: Vec<Option<DynamicsError>>,
     /// Each case's own clock (s), the time `--case-timeout-s` limits: its own set-up
     /// (static start, reduction), its share of every lockstep step it ran in (the
     /// step's wall time — the batch's backend calls, Newton updates and closings —
     /// over the cases running in it) and the whole of its own step-halving
     /// recoveries. Over a batch they add up to the batch's wall time (the set-ups run
-    /// in parallel: up to the cores over); for a case alone it is its wall time.
-    clocks: Vec<f64>,
+    /// in parallel: up to the cores over); for a case alone it is its wall time. In a
+    /// batch run as two concurrent halves a step's wall time is shared over the cases
+    /// running in both ([`super::halves`]), so they still add up to the batch's.
+    pub(super) clocks: Vec<f64>,
 }
 
-/// The cases and steps of [`run_lockstep`]; `Err` when the backend refused the batch's
+/// The cases and steps of a lockstep run (`run_lockstep` of `schedule.rs`); `Err` when the backend refused the batch's
 /// bearings. A case whose clock passes `opts.case_timeout_s` (checked before each
 /// step) fails with [`DynamicsError::CaseTimeout`], the others go on. A backend that
 /// fails as a whole ([`Backend::failure`]) ends the batch: every unfinished case fails
 /// with [`DynamicsError::BackendFailed`] at once, without step halving.
-fn step_lockstep(specs: &[CaseSpec], backend: &mut dyn Backend, opts: &RunOptions) -> Result<Stepped, DynamicsError> {
+pub(super) fn step_lockstep(specs: &[CaseSpec], backend: &mut dyn Backend, opts: &RunOptions) -> Result<Stepped, DynamicsError> {
     let mut st = build_cases(specs, opts);
     let slot0 = assign_slots(&st.runs, backend)?;
+    step_loop(&mut st, &slot0, backend, opts, None);
+    Ok(st)
+}
+
+/// The time steps of the built cases `st` (first bearing slots `slot0`, declared to
+/// `backend`) in lockstep, as [`step_lockstep`] describes. `peer`: the other half of a
+/// batch run as two halves ([`super::halves`]), which shares each step's wall time on
+/// the clocks and the backend's failure (either half's ends both).
+pub(super) fn step_loop(
+    st: &mut Stepped,
+    slot0: &[usize],
+    backend: &mut dyn Backend,
+    opts: &RunOptions,
+    peer: Option<&Peer<'_>>,
+) {
     let total = st.runs.iter().flatten().map(|c| c.total_steps).max().unwrap_or(0);
     let max_newton = st.runs.iter().flatten().map(|c| c.max_newton).max().unwrap_or(0);
     let mut lists = Lists::with_capacity(st.runs.len());
     let mut running: Vec<usize> = Vec::with_capacity(st.runs.len());
+    let fail = |st: &mut Stepped, name: &str, message: &str| {
+        give_up(st, name, message);
+        if let Some(p) = peer {
+            p.fail(name, message);
+        }
+    };
     for _ in 0..total {
+        if let Some((name, message)) = peer.and_then(Peer::failed) {
+            give_up(st, &name, &message);
+            return;
+        }
         if let Some(limit_s) = opts.case_timeout_s {
-            time_out(&mut st, limit_s);
+            time_out(st, limit_s);
         }
         let t_step = Instant::now();
         running.clear();
@@ -136,15 +109,18 @@ fn step_lockstep(specs: &[CaseSpec], backend: &mut dyn Backend, opts: &RunOption
         if running.is_empty() {
             break;
         }
+        if let Some(p) = peer {
+            p.running(running.len());
+        }
         for_each_case(&mut st.runs, CaseRun::running, |c| c.prepare(0));
         lists.declare_step(&st.runs, backend);
         for _ in 0..max_newton {
-            if !lists.iterate(&mut st.runs, &slot0, backend) {
+            if !lists.iterate(&mut st.runs, slot0, backend) {
                 break;
             }
             if let Some(message) = backend.failure() {
-                give_up(&mut st, &backend.name(), &message);
-                return Ok(st);
+                fail(st, &backend.name(), &message);
+                return;
             }
         }
         // gpuhost: the recovery below re-slices cases in place: forget the step's slices.
@@ -153,20 +129,21 @@ fn step_lockstep(specs: &[CaseSpec], backend: &mut dyn Backend, opts: &RunOption
         // (a recovered step is closed by `recover_together`, never by `finish(0, …)`: the
         // full-step Φ does not apply to the last half step's S⁻¹b).
         for_each_case(&mut st.runs, |c| c.running() && c.converged, |c| c.finish(0, true));
-        let share = t_step.elapsed().as_secs_f64() / running.len() as f64;
+        let sharing = running.len() + peer.map_or(0, Peer::others_running);
+        let share = t_step.elapsed().as_secs_f64() / sharing as f64;
         for &i in &running {
             st.clocks[i] += share;
         }
-        if !recover_steps(&mut st, &slot0, backend) {
-            return Ok(st);
+        if let Some((name, message)) = recover_steps(st, slot0, backend) {
+            fail(st, &name, &message);
+            return;
         }
     }
-    Ok(st)
 }
 
 /// The set-ups of [`step_lockstep`] (static starts in parallel): each case's run, or
 /// its error when it failed to build, and its clock started with its own set-up time.
-fn build_cases(specs: &[CaseSpec], opts: &RunOptions) -> Stepped {
+pub(super) fn build_cases(specs: &[CaseSpec], opts: &RunOptions) -> Stepped {
     let built: Vec<(Result<CaseRun, DynamicsError>, f64)> = specs
         .par_iter()
         .map(|s| {
@@ -198,7 +175,7 @@ fn build_cases(specs: &[CaseSpec], opts: &RunOptions) -> Stepped {
 
 /// The first backend slot of each case, with the batch's journal bearings declared to
 /// `backend`; `Err` when the backend refused them.
-fn assign_slots(runs: &[Option<CaseRun>], backend: &mut dyn Backend) -> Result<Vec<usize>, DynamicsError> {
+pub(super) fn assign_slots(runs: &[Option<CaseRun>], backend: &mut dyn Backend) -> Result<Vec<usize>, DynamicsError> {
     // Bearing slots in case order: the journal bearings of each case from its
     // `slot0[i]` on (4 i on rigs of four journal bearings); a case that failed to build,
     // a linear support and linear bearings have none.
@@ -356,15 +333,15 @@ impl Lists {
 /// retries the others with halved steps, together (one backend call per Newton
 /// iteration for all of them, each case's numbers those of its recovery alone), the
 /// recovery's wall time shared on their clocks; a case whose recovery fails leaves the
-/// batch with its error. False
-/// when the backend failed as a whole in a recovery: every unfinished case has then
-/// failed with [`DynamicsError::BackendFailed`] ([`give_up`]).
-fn recover_steps(st: &mut Stepped, slot0: &[usize], backend: &mut dyn Backend) -> bool {
+/// batch with its error. `Some((backend, message))` when the backend failed as a whole
+/// in a recovery: every unfinished case has then failed with
+/// [`DynamicsError::BackendFailed`] ([`give_up`]).
+fn recover_steps(st: &mut Stepped, slot0: &[usize], backend: &mut dyn Backend) -> Option<(String, String)> {
     let pending: Vec<usize> = (0..st.runs.len())
         .filter(|&i| st.runs[i].as_ref().is_some_and(|c| c.step_pending()))
         .collect();
     if pending.is_empty() {
-        return true;
+        return None;
     }
     let t = Instant::now();
     let (slots, spent): (Vec<usize>, Vec<usize>) = pending
@@ -389,7 +366,7 @@ fn recover_steps(st: &mut Stepped, slot0: &[usize], backend: &mut dyn Backend) -
             Ok(()) => {}
             Err(DynamicsError::BackendFailed { backend, message }) => {
                 give_up(st, &backend, &message);
-                return false;
+                return Some((backend, message));
             }
             Err(e) => {
                 st.errors[i] = Some(e);
@@ -397,7 +374,7 @@ fn recover_steps(st: &mut Stepped, slot0: &[usize], backend: &mut dyn Backend) -
             }
         }
     }
-    true
+    None
 }
 
 /// Fails every unfinished case of the batch (running, or with a failed step not yet
@@ -471,7 +448,7 @@ pub fn output_window_bytes(window_steps: usize) -> usize {
     window_steps.max(1).next_power_of_two() * std::mem::size_of::<f64>()
 }
 
-/// Runs `spec` as [`run_batch`] runs a case of a batch (alone on a backend of its own
+/// Runs `spec` as [`super::run_batch`] runs a case of a batch (alone on a backend of its own
 /// where `backend` gives one, else on `backend`), without a history, and holds it at
 /// the end of its steps instead of returning its result.
 pub fn hold_case(spec: &CaseSpec, backend: &mut dyn Backend) -> HeldCase {
@@ -499,9 +476,4 @@ fn time_out(st: &mut Stepped, limit_s: f64) {
             *r = None;
         }
     }
-}
-
-/// Runs one case on `backend`.
-pub fn run_case(spec: &CaseSpec, backend: &mut dyn Backend, opts: &RunOptions) -> (CaseResult, Vec<HistoryRow>) {
-    run_batch(std::slice::from_ref(spec), backend, opts).remove(0)
 }

@@ -28,13 +28,17 @@
 
 mod case;
 mod closing;
+mod halves;
 mod lockstep;
 mod newmark;
 mod newton;
 mod outputs;
 mod predictor;
+mod peer;
 mod recovery;
+mod schedule;
 
 pub use case::RunOptions;
-pub use lockstep::{hold_case, output_window_bytes, run_batch, run_case, HeldCase};
+pub use lockstep::{hold_case, output_window_bytes, HeldCase};
+pub use schedule::{run_batch, run_case};
 pub use newmark::gemv_acc;
