@@ -203,3 +203,55 @@ fn the_cases_per_submission_follow_the_adapters_limits() {
     let with_slices = per_case_bytes(4, gearsweep::bearing::DEFAULT_NODES, 120, true);
     assert!(max_cases_per_submission(limit, &with_slices) <= n);
 }
+
+/// Purpose (issue 26, overlap): a lockstep batch on the GPU runs as two halves that
+/// ping-pong on two threads, each with an executor of its own on the one device
+/// (`Backend::split`: the device, queue and compiled pipelines shared, buffers and warm
+/// fields its own, each waiting for its own submissions), and gives the numbers of the
+/// same batch in one lockstep bit for bit (records and histories, wall times aside:
+/// each case's fields and mesh contact are computed from its own slots and slices
+/// alone).
+#[test]
+fn two_halves_on_one_device_give_the_one_lockstep_numbers_bit_for_bit() {
+    let Some(g) = gpu("pipeline halves") else {
+        return;
+    };
+    let mut gb = GpuBackend::with_executor(g);
+    let sibling = gb.split().expect("the GPU backend splits");
+    assert_eq!(sibling.name(), gb.name());
+    drop(sibling);
+    let specs = short_specs();
+    let mut run = |halves: usize| {
+        let before = gb.executor().timings.submissions;
+        let t = std::time::Instant::now();
+        let mut out = gearsweep::dynamics::run_batch(
+            &specs,
+            &mut gb,
+            &gearsweep::dynamics::RunOptions {
+                history: true,
+                pipeline_halves: Some(halves),
+                ..Default::default()
+            },
+        );
+        let wall = t.elapsed().as_secs_f64();
+        for (r, _) in &mut out {
+            assert_eq!(r.status, "ok", "{halves} halves");
+            r.wall_time_s = 0.0;
+        }
+        let json: Vec<String> = out
+            .iter()
+            .map(|(r, h)| serde_json::to_string(&(r, h)).unwrap())
+            .collect();
+        (json, wall, gb.executor().timings.submissions - before)
+    };
+    let (one, wall_one, subs_one) = run(1);
+    let (two, wall_two, subs_two) = run(2);
+    eprintln!("lavapipe: one lockstep {wall_one:.2} s ({subs_one} submissions), two halves {wall_two:.2} s ({subs_two} of the first half's)");
+    assert_eq!(one.len(), two.len());
+    for (i, (a, b)) in one.iter().zip(&two).enumerate() {
+        assert_eq!(a, b, "case {i}: two halves vs one lockstep");
+    }
+    // The first half's executor submitted its own half's Newton iterations (a half has
+    // about the batch's count: one submission per iteration of its cases).
+    assert!(subs_two > 0 && subs_two <= subs_one, "{subs_two} vs {subs_one}");
+}

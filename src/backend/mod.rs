@@ -25,8 +25,8 @@ mod cpu;
 mod simulated;
 
 pub use batch_backend::{BatchBackend, GpuBackend, HostTimings, TwinBackend};
-pub use simulated::{SimulatedDevice, SimulatedSubmission, SimulatedTimings};
 pub use cpu::CpuBackend;
+pub use simulated::{host_hidden_fraction, SimulatedDevice, SimulatedSubmission, SimulatedTimings};
 
 use crate::bearing::{Bearing, BearingError};
 

@@ -204,7 +204,9 @@ impl Backend for SimulatedDevice {
         mesh_queries: &[MeshQuery<'_>],
         mesh_out: &mut [MeshAnswer],
     ) {
-        self.submit(queries.len(), |b| b.evaluate(slots, queries, out, mesh_queries, mesh_out));
+        self.submit(queries.len(), |b| {
+            b.evaluate(slots, queries, out, mesh_queries, mesh_out)
+        });
     }
 
     fn failure(&self) -> Option<String> {
@@ -231,4 +233,36 @@ impl Backend for SimulatedDevice {
             timings: SimulatedTimings::default(),
         }))
     }
+}
+
+/// The overlap of host and device in a log of a device split in two
+/// ([`SimulatedDevice::record`]): the fraction of the two backends' host time (between
+/// one backend's consecutive submissions) during which the other backend waited for
+/// the device (inside a submission). 0 without overlap, near 1 when each half's host
+/// work runs while the other half waits; `None` unless both backends 0 and 1 submitted.
+pub fn host_hidden_fraction(log: &[SimulatedSubmission]) -> Option<f64> {
+    let of = |e: usize| -> Vec<(Instant, Instant)> {
+        log.iter()
+            .filter(|s| s.executor == e)
+            .map(|s| (s.start, s.end))
+            .collect()
+    };
+    let (a, b) = (of(0), of(1));
+    if a.is_empty() || b.is_empty() {
+        return None;
+    }
+    // (hidden, total) host time of `w`'s gaps under the waits `other`.
+    let hidden = |w: &[(Instant, Instant)], other: &[(Instant, Instant)]| -> (f64, f64) {
+        let (mut hidden, mut total) = (0.0, 0.0);
+        for (g0, g1) in w.windows(2).map(|p| (p[0].1, p[1].0)).filter(|(g0, g1)| g1 > g0) {
+            total += (g1 - g0).as_secs_f64();
+            for &(w0, w1) in other.iter().filter(|(w0, w1)| *w0 < g1 && *w1 > g0) {
+                hidden += (w1.min(g1) - w0.max(g0)).as_secs_f64();
+            }
+        }
+        (hidden, total)
+    };
+    let (ha, ta) = hidden(&a, &b);
+    let (hb, tb) = hidden(&b, &a);
+    (ta + tb > 0.0).then(|| (ha + hb) / (ta + tb))
 }

@@ -360,7 +360,8 @@ pub fn run(a: Args) -> Result<ExitCode> {
         return Ok(ExitCode::SUCCESS);
     }
     super::backend::apply_device_timeout(a.device_timeout_s)?;
-    if a.pipeline_halves.is_some() || a.simulate_device_latency_us.is_some() || a.simulate_device_fields_per_s.is_some() {
+    if a.pipeline_halves.is_some() || a.simulate_device_latency_us.is_some() || a.simulate_device_fields_per_s.is_some()
+    {
         return overlap(&a);
     }
     let kinds: Vec<&str> = match a.backend.as_str() {

@@ -18,9 +18,14 @@
 //! waited for the device (from the device's log of submissions).
 
 use anyhow::{bail, Result};
-use gearsweep::backend::{Backend, CpuBackend, GpuBackend, SimulatedDevice, SimulatedSubmission, SimulatedTimings, TwinBackend};
+use gearsweep::backend::{
+    Backend, BearingAnswer, BearingQuery, CpuBackend, GpuBackend, MeshAnswer, MeshQuery, SimulatedDevice,
+    SimulatedTimings, TwinBackend,
+};
+use gearsweep::bearing::{Bearing, BearingError};
 use gearsweep::dynamics::{run_batch, stage_clock, CaseSpec, RunOptions};
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, HashMap};
+use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 /// What to measure (from `gearsweep bench`'s flags).
@@ -68,6 +73,9 @@ pub struct OverlapRow {
     twin_us_per_case_step: Option<f64>,
     /// Simulated device only: submissions slower than the device simulated (the twins').
     overruns: Option<u64>,
+    /// Simulated device answering from the recorded CPU answers: queries not in the
+    /// recording (answered by the CPU backend; 0 expected).
+    recording_misses: Option<u64>,
     /// Simulated device only, two halves: the fraction of the halves' host time spent
     /// while the other half waited for the device.
     host_hidden_fraction: Option<f64>,
@@ -88,13 +96,126 @@ impl OverlapRow {
             self.device_wait_us_per_case_step,
             self.wall_over_sum
         );
-        if let (Some(n), Some(t), Some(o)) = (self.submissions_per_case_step, self.twin_us_per_case_step, self.overruns) {
-            line += &format!("; {n:.3} submissions and {t:.1} µs of twins per case-step, {o} overruns");
+        if let (Some(n), Some(t), Some(o)) = (
+            self.submissions_per_case_step,
+            self.twin_us_per_case_step,
+            self.overruns,
+        ) {
+            line += &format!("; {n:.3} submissions and {t:.1} µs of answering per case-step, {o} overruns");
         }
         if let Some(h) = self.host_hidden_fraction {
-            line += &format!("; host time hidden behind the other half's device wait {:.0} %", 100.0 * h);
+            line += &format!(
+                "; host time hidden behind the other half's device wait {:.0} %",
+                100.0 * h
+            );
         }
         line
+    }
+}
+
+/// Answers from a recording (a key of each query's bits, the bearing's name or the
+/// mesh's slice count, to its answer), filled by the CPU backend on a first run of the
+/// same batch and looked up on the later runs (≈ 1 µs per case-step): the simulated
+/// device's answers cost the host almost nothing, as a device's would. A query not in
+/// the recording (none on the same batch: each case's queries are the same, in the
+/// same order, whatever its batch-mates) is answered by the CPU backend and counted.
+struct Recorded {
+    cpu: CpuBackend,
+    /// A hash of each declared slot's bearing name.
+    names: Vec<u64>,
+    book: Arc<Mutex<Book>>,
+}
+
+/// The recording of [`Recorded`] and its misses; `recording`: store new answers.
+#[derive(Default)]
+struct Book {
+    bearings: HashMap<(u64, [u64; 6], bool), BearingAnswer>,
+    meshes: HashMap<(usize, [u64; 12]), MeshAnswer>,
+    recording: bool,
+    misses: u64,
+}
+
+fn bearing_key(name: u64, q: &BearingQuery) -> (u64, [u64; 6], bool) {
+    let b = [q.pos[0], q.pos[1], q.vel[0], q.vel[1], q.omega, q.mu].map(f64::to_bits);
+    (name, b, q.jacobian)
+}
+
+fn mesh_key(q: &MeshQuery<'_>) -> (usize, [u64; 12]) {
+    (q.slices.len(), std::array::from_fn(|i| q.x[i].to_bits()))
+}
+
+impl Recorded {
+    fn book(&self) -> std::sync::MutexGuard<'_, Book> {
+        self.book.lock().unwrap_or_else(|p| p.into_inner())
+    }
+}
+
+impl Backend for Recorded {
+    fn name(&self) -> String {
+        "a recording of the cpu backend's answers".into()
+    }
+    fn set_bearings(&mut self, bearings: &[Bearing]) -> Result<(), BearingError> {
+        use std::hash::{BuildHasher, BuildHasherDefault, DefaultHasher};
+        let h = BuildHasherDefault::<DefaultHasher>::default();
+        self.names = bearings.iter().map(|b| h.hash_one(&b.name)).collect();
+        self.cpu.set_bearings(bearings)
+    }
+    fn bearings(&mut self, slots: &[usize], queries: &[BearingQuery], out: &mut [Result<BearingAnswer, BearingError>]) {
+        self.evaluate(slots, queries, out, &[], &mut []);
+    }
+    fn mesh_contact(&mut self, queries: &[MeshQuery<'_>], out: &mut [MeshAnswer]) {
+        self.evaluate(&[], &[], &mut [], queries, out);
+    }
+    fn evaluate(
+        &mut self,
+        slots: &[usize],
+        queries: &[BearingQuery],
+        out: &mut [Result<BearingAnswer, BearingError>],
+        mesh_queries: &[MeshQuery<'_>],
+        mesh_out: &mut [MeshAnswer],
+    ) {
+        let name = |s: usize| self.names.get(s).copied().unwrap_or(0);
+        let hit = {
+            let book = self.book();
+            !book.recording
+                && slots.iter().zip(queries).zip(out.iter_mut()).all(|((s, q), o)| {
+                    book.bearings
+                        .get(&bearing_key(name(*s), q))
+                        .map(|a| *o = Ok(*a))
+                        .is_some()
+                })
+                && mesh_queries
+                    .iter()
+                    .zip(mesh_out.iter_mut())
+                    .all(|(q, o)| book.meshes.get(&mesh_key(q)).map(|a| *o = *a).is_some())
+        };
+        if hit {
+            return;
+        }
+        self.cpu.evaluate(slots, queries, out, mesh_queries, mesh_out);
+        let mut book = self.book.lock().unwrap_or_else(|p| p.into_inner());
+        if !book.recording {
+            book.misses += 1;
+            return;
+        }
+        for ((s, q), o) in slots.iter().zip(queries).zip(out.iter()) {
+            if let Ok(a) = o {
+                book.bearings
+                    .insert(bearing_key(self.names.get(*s).copied().unwrap_or(0), q), *a);
+            }
+        }
+        for (q, o) in mesh_queries.iter().zip(mesh_out.iter()) {
+            book.meshes.insert(mesh_key(q), *o);
+        }
+    }
+    /// The same recording on a CPU backend of its own (whose answers are the shared
+    /// one's: [`Backend::for_one_case`]).
+    fn split(&self) -> Option<Box<dyn Backend>> {
+        Some(Box::new(Recorded {
+            cpu: CpuBackend::new(),
+            names: Vec::new(),
+            book: self.book.clone(),
+        }))
     }
 }
 
@@ -132,31 +253,6 @@ fn run_once(b: &mut dyn Backend, specs: &[CaseSpec], halves: usize) -> Result<Ru
     Ok((wall, stages, out.iter().map(|(r, _)| r.steps).sum()))
 }
 
-/// The fraction of each executor's host time (between its submissions) during which
-/// another executor waited for the device.
-fn hidden_fraction(log: &[SimulatedSubmission]) -> Option<f64> {
-    let of = |e: usize| log.iter().filter(|s| s.executor == e).map(|s| (s.start, s.end)).collect::<Vec<_>>();
-    let (a, b) = (of(0), of(1));
-    if a.is_empty() || b.is_empty() {
-        return None;
-    }
-    let gaps = |w: &[(Instant, Instant)]| w.windows(2).map(|p| (p[0].1, p[1].0)).collect::<Vec<_>>();
-    let overlap = |gs: &[(Instant, Instant)], ws: &[(Instant, Instant)]| -> (f64, f64) {
-        let mut total = 0.0;
-        let mut hidden = 0.0;
-        for &(g0, g1) in gs {
-            total += (g1 - g0).as_secs_f64();
-            for &(w0, w1) in ws.iter().filter(|(w0, w1)| *w0 < g1 && *w1 > g0) {
-                hidden += (w1.min(g1) - w0.max(g0)).as_secs_f64();
-            }
-        }
-        (hidden, total)
-    };
-    let (ha, ta) = overlap(&gaps(&a), &b);
-    let (hb, tb) = overlap(&gaps(&b), &a);
-    (ta + tb > 0.0).then(|| (ha + hb) / (ta + tb))
-}
-
 /// Measures every number of halves of `plan` (see the module doc).
 pub fn run(plan: &Plan) -> Result<Vec<OverlapRow>> {
     let simulated = plan.latency_us.is_some() || plan.fields_per_s.is_some();
@@ -169,17 +265,36 @@ pub fn run(plan: &Plan) -> Result<Vec<OverlapRow>> {
         bail!("--simulate-device-fields-per-s {rate}: expected a number > 0");
     }
     if plan.cases < 2 {
-        bail!("--sweep-cases {}: the halves need a batch of at least 2 cases", plan.cases);
+        bail!(
+            "--sweep-cases {}: the halves need a batch of at least 2 cases",
+            plan.cases
+        );
     }
     let long = specs(plan.cases, plan.mesh_periods);
     let short = specs(plan.cases, 2);
     let mut rows = Vec::new();
+    // The simulated device's answers from the CPU backend: recorded once, on both batches.
+    let book = Arc::new(Mutex::new(Book {
+        recording: true,
+        ..Book::default()
+    }));
+    let recorded = || Recorded {
+        cpu: CpuBackend::new(),
+        names: Vec::new(),
+        book: book.clone(),
+    };
+    if simulated && plan.backend == "cpu" {
+        for specs in [&short, &long] {
+            run_once(&mut recorded(), specs, 1)?;
+        }
+        book.lock().unwrap_or_else(|p| p.into_inner()).recording = false;
+    }
     for &halves in &plan.halves {
         if !(1..=2).contains(&halves) {
             bail!("--pipeline-halves {halves}: expected 1 or 2");
         }
         let mut other: Box<dyn Backend> = match plan.backend.as_str() {
-            "cpu" if simulated => Box::new(CpuBackend::new()),
+            "cpu" if simulated => Box::new(recorded()),
             "twin" => Box::new(TwinBackend::new()),
             "gpu" => Box::new(GpuBackend::new(&gearsweep::gpu::AdapterChoice {
                 name: plan.adapter.clone(),
@@ -230,7 +345,13 @@ pub fn run(plan: &Plan) -> Result<Vec<OverlapRow>> {
             submissions_per_case_step: delta(|t| t.submissions as f64),
             twin_us_per_case_step: delta(|t| t.inner_s).map(|s| s * 1e6),
             overruns: d2.map(|t| t.overruns),
-            host_hidden_fraction: if halves == 2 { hidden_fraction(&log) } else { None },
+            recording_misses: (simulated && plan.backend == "cpu")
+                .then(|| book.lock().unwrap_or_else(|p| p.into_inner()).misses),
+            host_hidden_fraction: if halves == 2 {
+                gearsweep::backend::host_hidden_fraction(&log)
+            } else {
+                None
+            },
         });
     }
     Ok(rows)

@@ -16,10 +16,7 @@ use std::time::Instant;
 
 /// Every case of `specs` failed with `err` (the backend refused the batch's bearings).
 pub(super) fn failed_all(specs: &[CaseSpec], err: &DynamicsError) -> Vec<(CaseResult, Vec<HistoryRow>)> {
-    specs
-        .iter()
-        .map(|s| (failed_result(s, err, 0.0), Vec::new()))
-        .collect()
+    specs.iter().map(|s| (failed_result(s, err, 0.0), Vec::new())).collect()
 }
 
 /// The results of the cases of `specs` as the step loop left them (`st`, in the same
@@ -67,7 +64,11 @@ pub(super) struct Stepped {
 /// step) fails with [`DynamicsError::CaseTimeout`], the others go on. A backend that
 /// fails as a whole ([`Backend::failure`]) ends the batch: every unfinished case fails
 /// with [`DynamicsError::BackendFailed`] at once, without step halving.
-pub(super) fn step_lockstep(specs: &[CaseSpec], backend: &mut dyn Backend, opts: &RunOptions) -> Result<Stepped, DynamicsError> {
+pub(super) fn step_lockstep(
+    specs: &[CaseSpec],
+    backend: &mut dyn Backend,
+    opts: &RunOptions,
+) -> Result<Stepped, DynamicsError> {
     let mut st = build_cases(specs, opts);
     let slot0 = assign_slots(&st.runs, backend)?;
     step_loop(&mut st, &slot0, backend, opts, None);

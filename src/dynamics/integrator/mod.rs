@@ -33,12 +33,12 @@ mod lockstep;
 mod newmark;
 mod newton;
 mod outputs;
-mod predictor;
 mod peer;
+mod predictor;
 mod recovery;
 mod schedule;
 
 pub use case::RunOptions;
 pub use lockstep::{hold_case, output_window_bytes, HeldCase};
-pub use schedule::{run_batch, run_case};
 pub use newmark::gemv_acc;
+pub use schedule::{run_batch, run_case};
