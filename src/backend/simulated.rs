@@ -239,18 +239,18 @@ impl Backend for SimulatedDevice {
 /// ([`SimulatedDevice::record`]): the fraction of the two backends' host time (between
 /// one backend's consecutive submissions) during which the other backend waited for
 /// the device (inside a submission). 0 without overlap, near 1 when each half's host
-/// work runs while the other half waits; `None` unless both backends 0 and 1 submitted.
+/// work runs while the other half waits; `None` unless two backends submitted (the
+/// first two of the log are taken).
 pub fn host_hidden_fraction(log: &[SimulatedSubmission]) -> Option<f64> {
+    let first = log.first()?.executor;
+    let second = log.iter().find(|s| s.executor != first)?.executor;
     let of = |e: usize| -> Vec<(Instant, Instant)> {
         log.iter()
             .filter(|s| s.executor == e)
             .map(|s| (s.start, s.end))
             .collect()
     };
-    let (a, b) = (of(0), of(1));
-    if a.is_empty() || b.is_empty() {
-        return None;
-    }
+    let (a, b) = (of(first), of(second));
     // (hidden, total) host time of `w`'s gaps under the waits `other`.
     let hidden = |w: &[(Instant, Instant)], other: &[(Instant, Instant)]| -> (f64, f64) {
         let (mut hidden, mut total) = (0.0, 0.0);

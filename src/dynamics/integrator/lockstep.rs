@@ -89,6 +89,12 @@ pub(super) fn step_loop(
     let total = st.runs.iter().flatten().map(|c| c.total_steps).max().unwrap_or(0);
     let max_newton = st.runs.iter().flatten().map(|c| c.max_newton).max().unwrap_or(0);
     let mut lists = Lists::with_capacity(st.runs.len());
+    // The cases' updates and closings fork to rayon's pool only when it has more
+    // threads than the batch's lockstep loops (one, or two halves, each its own thread):
+    // otherwise the fork-joins cost more than they share.
+    let loops = if peer.is_some() { 2 } else { 1 };
+    lists.parallel = st.runs.len() > 1 && rayon::current_num_threads() > loops;
+    let parallel = lists.parallel;
     let mut running: Vec<usize> = Vec::with_capacity(st.runs.len());
     let fail = |st: &mut Stepped, name: &str, message: &str| {
         give_up(st, name, message);
@@ -113,7 +119,7 @@ pub(super) fn step_loop(
         if let Some(p) = peer {
             p.running(running.len());
         }
-        for_each_case(&mut st.runs, CaseRun::running, |c| c.prepare(0));
+        for_each_case(&mut st.runs, parallel, CaseRun::running, |c| c.prepare(0));
         lists.declare_step(&st.runs, backend);
         for _ in 0..max_newton {
             if !lists.iterate(&mut st.runs, slot0, backend) {
@@ -129,7 +135,12 @@ pub(super) fn step_loop(
         // Close the converged steps first, then retry the others with halved steps
         // (a recovered step is closed by `recover_together`, never by `finish(0, …)`: the
         // full-step Φ does not apply to the last half step's S⁻¹b).
-        for_each_case(&mut st.runs, |c| c.running() && c.converged, |c| c.finish(0, true));
+        for_each_case(
+            &mut st.runs,
+            parallel,
+            |c| c.running() && c.converged,
+            |c| c.finish(0, true),
+        );
         let sharing = running.len() + peer.map_or(0, Peer::others_running);
         let share = t_step.elapsed().as_secs_f64() / sharing as f64;
         for &i in &running {
@@ -198,6 +209,8 @@ pub(super) fn assign_slots(runs: &[Option<CaseRun>], backend: &mut dyn Backend) 
 /// The per-iteration lists of [`step_lockstep`], reused across iterations and steps
 /// (no allocation per step).
 struct Lists {
+    /// The Newton updates of the listed cases in parallel (rayon), else in line.
+    parallel: bool,
     idx: Vec<usize>,
     slots: Vec<usize>,
     queries: Vec<BearingQuery>,
@@ -214,6 +227,7 @@ impl Lists {
     /// Empty lists with room for a batch of `n` cases.
     fn with_capacity(n: usize) -> Self {
         Lists {
+            parallel: n > 1,
             idx: Vec::with_capacity(n),
             slots: Vec::with_capacity(4 * n),
             queries: Vec::with_capacity(4 * n),
@@ -243,6 +257,7 @@ impl Lists {
     /// backend call, then their Newton updates. False when no case was left to iterate.
     fn iterate(&mut self, runs: &mut [Option<CaseRun>], slot0: &[usize], backend: &mut dyn Backend) -> bool {
         let Lists {
+            parallel,
             idx,
             slots,
             queries,
@@ -311,7 +326,7 @@ impl Lists {
             c.newton(0, ans, m);
             c.note_pressures(ans);
         };
-        if listed.len() > 1 {
+        if *parallel && listed.len() > 1 {
             listed
                 .par_iter_mut()
                 .zip(chunks.par_iter_mut())
@@ -393,15 +408,17 @@ fn give_up(st: &mut Stepped, name: &str, message: &str) {
     }
 }
 
-/// `f` on each case of the batch for which `pick` holds: in parallel over a batch, in
-/// line for a batch of one (the CPU backend runs each case alone on a thread of its
-/// own, so a fork-join per step would only add its overhead).
+/// `f` on each case of the batch for which `pick` holds: in parallel (`parallel`: a
+/// batch), else in line (a batch of one: the CPU backend runs each case alone on a
+/// thread of its own, so a fork-join per step would only add its overhead; a half of a
+/// batch on a pool no larger than the halves).
 fn for_each_case(
     runs: &mut [Option<CaseRun>],
+    parallel: bool,
     pick: impl Fn(&CaseRun) -> bool + Sync + Send,
     f: impl Fn(&mut CaseRun) + Sync + Send,
 ) {
-    if runs.len() > 1 {
+    if parallel && runs.len() > 1 {
         runs.par_iter_mut().flatten().filter(|c| pick(c)).for_each(f);
     } else {
         runs.iter_mut().flatten().filter(|c| pick(c)).for_each(f);
