@@ -17,6 +17,10 @@
 //! - sweep cases/s and case-steps/s: a whole design-map sweep (spacing × tip relief,
 //!   `--sweep-cases`, shortened runs) through the lockstep integrator on the backend,
 //!   measured once per backend and repeated on its rows.
+//!
+//! `--pipeline-halves 1,2` and/or `--simulate-device-latency-us X`
+//! `--simulate-device-fields-per-s Y` instead measure the overlap of host and device
+//! (`bench_overlap.rs`).
 
 use anyhow::{bail, Result};
 use gearsweep::backend::{
