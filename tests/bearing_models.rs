@@ -309,7 +309,10 @@ fn bench_films_gives_a_row_per_model_and_kernel() {
         .map(|r| r["film"].as_str().unwrap())
         .collect();
     assert_eq!(cpu, ["rhode_li", "jfo_2d"], "{out}");
-    for r in rows.iter().filter(|r| r["backend"].as_str().unwrap().starts_with("cpu")) {
+    for r in rows
+        .iter()
+        .filter(|r| r["backend"].as_str().unwrap().starts_with("cpu"))
+    {
         for k in ["fields_per_s", "tangent_fields_per_s"] {
             let x = r[k].as_f64().unwrap();
             assert!(x.is_finite() && x > 0.0, "{k} = {x}: {r}");
@@ -317,7 +320,9 @@ fn bench_films_gives_a_row_per_model_and_kernel() {
     }
     let kernel: Vec<&serde_json::Value> = rows.iter().filter(|r| r["sweeps_per_field"].is_number()).collect();
     assert!(
-        kernel.iter().any(|r| r["backend"].as_str().unwrap().starts_with("twin")),
+        kernel
+            .iter()
+            .any(|r| r["backend"].as_str().unwrap().starts_with("twin")),
         "{out}"
     );
     for r in kernel {

@@ -159,7 +159,10 @@ fn kernel_rows(base: &[Bearing], omega: f64, sizes: &[usize], min_time: f64) -> 
             anyhow::bail!("film kernel twin, batch {n}: a field did not converge");
         }
         let per_field = sweeps as f64 / (calls.max(1) * slots.len() as u64) as f64;
-        eprintln!("twin jfo_2d batch {n:>5}: {:>12.0} fields/s, {per_field:.0} sweeps per field", (4 * n) as f64 / t);
+        eprintln!(
+            "twin jfo_2d batch {n:>5}: {:>12.0} fields/s, {per_field:.0} sweeps per field",
+            (4 * n) as f64 / t
+        );
         rows.push(FilmRow {
             backend: "twin (f32, 1 thread)".into(),
             film: "jfo_2d",
@@ -185,7 +188,11 @@ fn kernel_rows(base: &[Bearing], omega: f64, sizes: &[usize], min_time: f64) -> 
                 anyhow::bail!("film kernel on {}: {e}", k.name());
             }
             let per_field = sweeps as f64 / (calls.max(1) * slots.len() as u64) as f64;
-            eprintln!("{} jfo_2d batch {n:>5}: {:>12.0} fields/s, {per_field:.0} sweeps per field", k.name(), (4 * n) as f64 / t);
+            eprintln!(
+                "{} jfo_2d batch {n:>5}: {:>12.0} fields/s, {per_field:.0} sweeps per field",
+                k.name(),
+                (4 * n) as f64 / t
+            );
             rows.push(FilmRow {
                 backend: k.name(),
                 film: "jfo_2d",

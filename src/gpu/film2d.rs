@@ -135,8 +135,8 @@ impl FilmKernel {
             }
         }
         enc.copy_buffer_to_buffer(&self.outs.buf, 0, &self.staging.buf, 0, out_bytes);
-        self.ctx.queue.submit(Some(enc.finish()));
-        map_wait(&self.ctx, &[(&self.staging.buf, out_bytes)], "film outputs")?;
+        let submission = self.ctx.queue.submit(Some(enc.finish()));
+        map_wait(&self.ctx, submission, &[(&self.staging.buf, out_bytes)], "film outputs")?;
         let out = {
             let view = self.staging.buf.slice(0..out_bytes).get_mapped_range();
             bytemuck::cast_slice::<u8, FilmOut>(&view).to_vec()
