@@ -4,7 +4,9 @@
 //! differences) and the mesh contact by contact line.
 
 use super::{Backend, BearingAnswer, BearingQuery, MeshAnswer, MeshQuery};
-use crate::bearing::{Bearing, BearingError, FilmForce, Journal, MassConservingFilm, ReynoldsSolver, DEFAULT_NODES};
+use crate::bearing::{
+    Bearing, BearingError, BearingSolution, FilmForce, Journal, MassConservingFilm, ReynoldsSolver, DEFAULT_NODES,
+};
 use crate::config::FilmModel;
 use crate::gear::MeshModel;
 use rayon::prelude::*;
@@ -60,19 +62,23 @@ fn evaluate(slot: &mut Slot, q: &BearingQuery) -> Result<BearingAnswer, BearingE
     }
 }
 
-/// One query on the 2-D mass-conserving film: the quasi-static field at the journal's
-/// position and velocity (the squeeze term from the velocity), and with `jacobian` its
-/// central-difference tangent (eight more fields).
-fn evaluate_jfo_2d(film: &mut MassConservingFilm, q: &BearingQuery) -> Result<BearingAnswer, BearingError> {
-    let s = FilmForce::force(film, q.pos, q.vel, q.omega, q.mu)?;
-    let mut a = BearingAnswer {
+/// The answer of a solved field without its Jacobian (zero until the tangent fills it).
+fn answer(s: &BearingSolution) -> BearingAnswer {
+    BearingAnswer {
         force: s.force,
         eccentricity_ratio: s.eccentricity_ratio,
         min_film_thickness: s.min_film_thickness,
         max_pressure: s.max_pressure,
         iterations: s.iterations,
         ..Default::default()
-    };
+    }
+}
+
+/// One query on the 2-D mass-conserving film: the quasi-static field at the journal's
+/// position and velocity (the squeeze term from the velocity), and with `jacobian` its
+/// central-difference tangent (eight more fields).
+fn evaluate_jfo_2d(film: &mut MassConservingFilm, q: &BearingQuery) -> Result<BearingAnswer, BearingError> {
+    let mut a = answer(&FilmForce::force(film, q.pos, q.vel, q.omega, q.mu)?);
     if q.jacobian {
         let j = Journal {
             pos: q.pos,
@@ -94,14 +100,7 @@ fn evaluate_rhode_li(
     q: &BearingQuery,
 ) -> Result<BearingAnswer, BearingError> {
     let s = base.force(q.pos, q.vel, q.omega, q.mu)?;
-    let mut a = BearingAnswer {
-        force: s.force,
-        eccentricity_ratio: s.eccentricity_ratio,
-        min_film_thickness: s.min_film_thickness,
-        max_pressure: s.max_pressure,
-        iterations: s.iterations,
-        ..Default::default()
-    };
+    let mut a = answer(&s);
     if q.jacobian {
         if let Some((dfdx, dfdv)) = base.tangent(q.omega, q.mu) {
             a.dfdx = dfdx;
