@@ -9,6 +9,7 @@ const MAX_FILM_THETA: u32 = 128u;
 const FILM_OK: u32 = 0u;
 const FILM_NOT_CONVERGED: u32 = 1u;
 const FILM_TOUCHES: u32 = 2u;
+const FILM_NO_STORE: u32 = 1u;
 
 struct FilmSlot {
     groove_angle: f32,
@@ -29,7 +30,7 @@ struct FilmQuery {
     omega: f32,
     supply: f32,
     slot: u32,
-    reserved: u32,
+    flags: u32,
 }
 
 struct FilmOut {
@@ -251,8 +252,10 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_index) 
         if (j > 0u && j < m - 1u && i > g && i < n - g && p <= 0.0 && ss[k] < 1.0) {
             cav = cav + 1u;
         }
-        fields[base + k] = sp[k];
-        fields[base + MAX_FILM_NODES + k] = ss[k];
+        if ((q.flags & FILM_NO_STORE) == 0u) {
+            fields[base + k] = sp[k];
+            fields[base + MAX_FILM_NODES + k] = ss[k];
+        }
     }
     // Peak and cavitated count: per-thread values through the reduction arrays.
     red[t] = fx;

@@ -7,6 +7,8 @@
 //! the model the config names, on the bearing-level functions' own terms.
 
 mod common;
+#[path = "common/jfo.rs"]
+mod jfo;
 #[path = "common/sweepdir.rs"]
 mod sweepdir;
 
@@ -127,14 +129,24 @@ fn a_rig_runs_on_the_jfo_2d_film() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
-/// `--backend auto` runs a `jfo_2d` rig on the CPU and says why (stderr and the
-/// `backend_choice` key); `--backend gpu` is refused, naming the key.
+/// The backend choice on the 2-D film: the film kernel holds a field of at most 128
+/// circumferential and 1664 nodes in all, so a `jfo_2d` rig on a finer `film_grid`
+/// (144 × 21 here) runs on the CPU: `--backend auto` takes the CPU and says why
+/// (stderr and `backend_choice`, naming the key and the grid), `--backend gpu` is
+/// refused naming them. On the default grid the film is no reason: auto says only what
+/// it says of any rig (on a machine without a hardware adapter: the software ones).
 #[test]
-fn the_backend_choice_follows_the_film_model() {
+fn the_backend_choice_follows_the_film_grid() {
     let dir = std::env::temp_dir().join(format!("gearsweep-jfo-backend-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let cfg = dir.join("jfo.json");
-    std::fs::write(&cfg, serde_json::to_string(&rig(FilmModel::Jfo2d)).unwrap()).unwrap();
+    let mut fine = rig(FilmModel::Jfo2d);
+    fine.bearings.pinion.as_mut().unwrap().film_grid = Some(FilmGrid {
+        circumferential: 144,
+        axial: 21,
+    });
+    fine.validate().unwrap();
+    let cfg = dir.join("fine.json");
+    std::fs::write(&cfg, serde_json::to_string(&fine).unwrap()).unwrap();
     let c = cfg.to_str().unwrap();
     let (code, out, err) = gearsweep(&["run", c, "--mesh-periods", "1", "--json", "--backend", "auto"]);
     assert_eq!(code, 0, "{err}");
@@ -142,16 +154,20 @@ fn the_backend_choice_follows_the_film_model() {
     assert!(v["backend"].as_str().unwrap().starts_with("cpu"), "{out}");
     let why = v["backend_choice"].as_str().unwrap();
     assert!(
-        why.contains("auto chose cpu") && why.contains("bearings.pinion.model and bearings.gear.model = jfo_2d"),
+        why.contains("auto chose cpu") && why.contains("bearings.pinion.film_grid = 144 × 21"),
         "{why}"
     );
     assert!(err.contains("auto chose cpu"), "{err}");
     let (code, _, err) = gearsweep(&["run", c, "--mesh-periods", "1", "--backend", "gpu"]);
-    assert_ne!(code, 0);
+    assert_eq!(code, 2, "{err}");
     assert!(
-        err.contains("bearings.pinion.model") && err.contains("CPU backend only"),
+        err.contains("bearings.pinion.film_grid = 144 × 21") && err.contains("1664 nodes"),
         "{err}"
     );
+    let (_, why) = gearsweep::backend::BackendChoice::Auto
+        .for_rig(&rig(FilmModel::Jfo2d))
+        .unwrap();
+    assert_eq!(why, None, "the default grid fits the kernel");
     std::fs::remove_dir_all(&dir).ok();
 }
 
@@ -189,25 +205,133 @@ fn film_grid_errors_name_the_key_and_the_limit() {
     );
 }
 
-/// The batch kernels (GPU, and their CPU twin here) refuse a `jfo_2d` bearing with an
-/// error that names the model and the CPU backend, instead of solving another film.
+/// The batch backend solves the `jfo_2d` film on its kernel (the CPU twin here; the
+/// device against the twin in tests/film2d_kernel.rs): the rig's four bearings at the
+/// static start's journal positions, moving at 0.02 c·ω along ±x and y, three Newton-like
+/// calls each moving the journal by 10⁻³ c (warm starts), the last with the Jacobian.
+/// Against the CPU backend's f64 film on the same calls:
+/// - the force within 3·10⁻⁴ of its size (the kernel's tolerance against the f64
+///   solver, tests/film2d_kernel.rs: 2·10⁻⁴ on a fresh field, here warm and moving);
+/// - ∂F/∂x and ∂F/∂v within 2 % of each matrix's largest entry (the kernel's central
+///   differences step 10⁻³ c, the f64 film's 10⁻⁴ c; the O(Δ²) truncation at 10⁻³ c is
+///   ≈ 10⁻⁶, so the rest is the f32 fields' convergence, 10⁻⁵ of the force over a
+///   10⁻³ step);
+/// - one film slot per bearing and per call a first dispatch of 4 fields, a second of
+///   32 perturbed ones (8 per Jacobian).
 #[test]
-fn the_batch_kernels_refuse_the_jfo_2d_film() {
-    use gearsweep::backend::{Backend, TwinBackend};
-    let (model, _) = static_state(&rig(FilmModel::Jfo2d));
-    let mut twin = TwinBackend::with_executor(gearsweep::kernels::TwinKernels::new());
-    let e = twin.set_bearings(&model.bearings).unwrap_err().to_string();
-    assert!(e.contains("jfo_2d") && e.contains("--backend cpu"), "{e}");
+fn the_batch_backend_solves_the_jfo_2d_film_on_its_kernel() {
+    use gearsweep::backend::{Backend, BearingQuery, CpuBackend, TwinBackend};
+    let (model, st) = static_state(&rig(FilmModel::Jfo2d));
+    let mut twin = TwinBackend::new();
+    let mut cpu = CpuBackend::new();
+    twin.set_bearings(&model.bearings).unwrap();
+    cpu.set_bearings(&model.bearings).unwrap();
+    let slots: Vec<usize> = (0..4).collect();
+    for call in 0..3 {
+        let queries: Vec<BearingQuery> = (0..4)
+            .map(|b| {
+                let c = model.bearings[b].clearance;
+                let omega = model.bearing_speeds[b];
+                let sign = if b % 2 == 0 { 1.0 } else { -1.0 };
+                let mut pos = st.journals[b];
+                pos[0] += 1e-3 * c * call as f64;
+                BearingQuery {
+                    pos,
+                    vel: [sign * 0.02 * c * omega, 0.02 * c * omega],
+                    omega,
+                    mu: st.viscosities[b],
+                    jacobian: call == 2,
+                }
+            })
+            .collect();
+        let mut a: Vec<_> = (0..4).map(|_| Ok(Default::default())).collect();
+        let mut r: Vec<_> = (0..4).map(|_| Ok(Default::default())).collect();
+        twin.bearings(&slots, &queries, &mut a);
+        cpu.bearings(&slots, &queries, &mut r);
+        let batch = twin.batch();
+        assert_eq!(batch.film_first, 4, "call {call}");
+        assert_eq!(batch.film_queries.len(), if call == 2 { 36 } else { 4 }, "call {call}");
+        assert!(batch.queries.is_empty(), "no Reynolds field for a jfo_2d bearing");
+        for b in 0..4 {
+            let (k, f) = (a[b].as_ref().unwrap(), r[b].as_ref().unwrap());
+            let size = f.force[0].hypot(f.force[1]);
+            let err = (k.force[0] - f.force[0]).hypot(k.force[1] - f.force[1]) / size;
+            assert!(
+                err < 3e-4,
+                "call {call}, bearing {b}: kernel {:?} vs f64 {:?} ({err:e})",
+                k.force,
+                f.force
+            );
+            if call < 2 {
+                continue;
+            }
+            for (what, km, fm) in [("dF/dx", k.dfdx, f.dfdx), ("dF/dv", k.dfdv, f.dfdv)] {
+                let big = fm.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
+                for i in 0..2 {
+                    for j in 0..2 {
+                        let d = (km[i][j] - fm[i][j]).abs() / big;
+                        assert!(
+                            d < 0.02,
+                            "bearing {b} {what}[{i}][{j}]: kernel {km:?} vs f64 {fm:?} ({d:e})"
+                        );
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// A batch of `jfo_2d` cases in lockstep on the batch backend (the film kernel's CPU
+/// twin; the GPU in tests/film2d_kernel.rs) gives the CPU backend's results: two cases
+/// (300 and 550 rad/s) complete on both, and their dynamic coefficients, DTE rms and
+/// journal eccentricities agree within 10⁻⁴ relative (the coefficients measured ≤ 3·10⁻⁶; tests/gpu.rs's
+/// whole run holds the Rhode–Li kernel to 10⁻³). The bearing forces differ by ≤ 2·10⁻⁴ of
+/// themselves (the test above), through bearings ≈ 20× stiffer than the shafts at the
+/// mesh (docs/paper-results.md), so the mesh responses move far less; the Newton
+/// iteration converges on the kernel's f32 fields within the rig's iteration limit.
+#[test]
+fn a_jfo_2d_batch_runs_on_the_batch_backend_as_on_the_cpu() {
+    use gearsweep::backend::{CpuBackend, TwinBackend};
+    use gearsweep::dynamics::run_batch;
+    let specs = jfo::cases(&[300.0, 550.0]);
+    let twin = run_batch(&specs, &mut TwinBackend::new(), &Default::default());
+    let cpu = run_batch(&specs, &mut CpuBackend::new(), &Default::default());
+    let mut bad = Vec::new();
+    let mut check = |what: String, x: f64, y: f64| {
+        if (x - y).abs() > 1e-4 * y.abs() {
+            bad.push(format!("{what}: twin {x} vs cpu {y}"));
+        }
+    };
+    for (i, ((a, _), (b, _))) in twin.iter().zip(&cpu).enumerate() {
+        assert_eq!((a.status.as_str(), b.status.as_str()), ("ok", "ok"), "case {i}");
+        for (k, (x, y)) in a.dynamic_coefficient.iter().zip(&b.dynamic_coefficient).enumerate() {
+            assert!(*y > 0.1, "case {i} gauge {k}: coefficient {y} (gauge not loaded?)");
+            check(format!("case {i} gauge {k}"), *x, *y);
+        }
+        check(format!("case {i} DTE rms"), a.dte_rms_um, b.dte_rms_um);
+        for (k, (x, y)) in a.bearings.iter().zip(&b.bearings).enumerate() {
+            check(
+                format!("case {i} bearing {k} ε"),
+                x.eccentricity_ratio,
+                y.eccentricity_ratio,
+            );
+        }
+        eprintln!(
+            "case {i}: twin {:?} Newton {:.2} / cpu {:?} Newton {:.2}",
+            a.dynamic_coefficient, a.newton_iterations_mean, b.dynamic_coefficient, b.newton_iterations_mean
+        );
+    }
+    assert!(bad.is_empty(), "{bad:#?}");
 }
 
 /// A sweep compares the film models case by case: a `choices` axis over
 /// `bearings.pinion.model` and one over `bearings.gear.model` (4 cases, `--backend
-/// auto`, which takes the CPU and says why). Each case records the names it ran; the
+/// auto`). Each case records the names it ran; the
 /// pinion bearing's ε follows the pinion axis and the gear bearing's the gear axis (the
 /// two models' ε differ by ≥ 0.02 at 550 rad/s on both shafts, tests above and
 /// docs/bearing-2d.md); the CSV export carries the names. A name the config does not
 /// know is refused naming `axes[i].choices[j]`; numbers on a name key of the config
-/// (`simulation.bearing_model`) point to `choices`; `--backend gpu` is refused naming the key.
+/// (`simulation.bearing_model`) point to `choices`.
 #[test]
 fn a_sweep_compares_the_film_models_case_by_case() {
     use serde_json::json;
@@ -222,11 +346,7 @@ fn a_sweep_compares_the_film_models_case_by_case() {
     let out = dir.join("out");
     let o = sweep(&f, &out, &["--backend", "auto"]);
     assert!(o.status.success(), "{}", err(&o));
-    assert!(
-        err(&o).contains("auto chose cpu: bearings.pinion.model = jfo_2d"),
-        "{}",
-        err(&o)
-    );
+    assert!(err(&o).contains("auto chose"), "{}", err(&o));
     let recs = records(&out);
     assert_eq!(recs.len(), 4);
     let mut eps = std::collections::BTreeMap::new();
@@ -284,13 +404,6 @@ fn a_sweep_compares_the_film_models_case_by_case() {
     let o = sweep(&write_spec(&dir, "num.json", &numbers), &dir.join("num"), &[]);
     assert_eq!(o.status.code(), Some(2), "{}", err(&o));
     assert!(err(&o).contains("sweep a name with `choices`"), "{}", err(&o));
-    let o = sweep(&f, &dir.join("gpu"), &["--backend", "gpu"]);
-    assert_eq!(o.status.code(), Some(2), "{}", err(&o));
-    assert!(
-        err(&o).contains("bearings.pinion.model") && err(&o).contains("CPU backend only"),
-        "{}",
-        err(&o)
-    );
 }
 
 /// `gearsweep bench --films` measures both film models on the CPU backend (one row per

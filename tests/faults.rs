@@ -706,6 +706,12 @@ impl gearsweep::gpu::KernelExecutor for CountedLoss {
     ) -> Result<(), gearsweep::gpu::GpuError> {
         self.inner.set_slots(nodes, slots)
     }
+    fn set_film_slots(
+        &mut self,
+        slots: &[gearsweep::kernels::film2d::FilmSlot],
+    ) -> Result<(), gearsweep::gpu::GpuError> {
+        self.inner.set_film_slots(slots)
+    }
     fn fields(&mut self) -> Result<Vec<f32>, gearsweep::gpu::GpuError> {
         self.inner.fields()
     }

@@ -158,7 +158,7 @@ fn film2d_layouts_match() {
                 "FilmSlot",
                 [groove_angle, dz, nodes, axial, groove, max_sweeps, tol, sor]
             ),
-            layout!(FilmQuery, "FilmQuery", [ex, ey, vx, vy, omega, supply, slot, reserved]),
+            layout!(FilmQuery, "FilmQuery", [ex, ey, vx, vy, omega, supply, slot, flags]),
             layout!(
                 FilmOut,
                 "FilmOut",

@@ -230,6 +230,13 @@ impl gearsweep::gpu::KernelExecutor for Shared {
     ) -> Result<(), gearsweep::gpu::GpuError> {
         Ok(self.inner.set_slots(nodes, slots)?)
     }
+    fn set_film_slots(
+        &mut self,
+        slots: &[gearsweep::kernels::film2d::FilmSlot],
+    ) -> Result<(), gearsweep::gpu::GpuError> {
+        self.inner.set_film_slots(slots);
+        Ok(())
+    }
     fn fields(&mut self) -> Result<Vec<f32>, gearsweep::gpu::GpuError> {
         Ok(self.inner.fields()?)
     }

@@ -41,6 +41,8 @@ pub struct BatchBackend<E: KernelExecutor> {
     pub(super) slice_outputs: bool,
     /// Host time of the packing and unpacking.
     pub(super) host: HostTimings,
+    /// The bearings on the 2-D film: their film slots and the call's film queries.
+    pub(super) film: super::film_batch::FilmBatch,
 }
 
 /// Host (CPU) time of a batch backend since its creation (s): the SI ⇄ f32 packing
@@ -86,6 +88,7 @@ impl<E: KernelExecutor> BatchBackend<E> {
             resident: false,
             slice_outputs: false,
             host: HostTimings::default(),
+            film: Default::default(),
         }
     }
 
@@ -184,6 +187,7 @@ impl<E: KernelExecutor> BatchBackend<E> {
         let (mut mesh_out, mut slice_out) = (Vec::with_capacity(cases.len()), Vec::with_capacity(slices.len()));
         let mut start = 0;
         let mut first_group = true;
+        let (mut film_queries, mut film_kept) = (Vec::new(), Vec::new());
         while start < cases.len() || first_group {
             let mut end = start;
             let mut bytes = 0u64;
@@ -216,17 +220,23 @@ impl<E: KernelExecutor> BatchBackend<E> {
             if !first_group {
                 // Later groups carry no fields (the queries of the batch are solved once).
                 self.batch.queries.clear();
+                film_queries = std::mem::take(&mut self.batch.film_queries);
             }
             self.exec.run(&mut self.batch)?;
             mesh_out.extend_from_slice(&self.batch.mesh_out);
             slice_out.extend_from_slice(&self.batch.slice_out);
             if first_group {
                 self.reynolds_kept = std::mem::take(&mut self.batch.reynolds_out);
+                film_kept = std::mem::take(&mut self.batch.film_out);
             }
             first_group = false;
             start = end;
         }
         self.batch.reynolds_out = std::mem::take(&mut self.reynolds_kept);
+        if !film_queries.is_empty() {
+            self.batch.film_queries = film_queries;
+        }
+        self.batch.film_out = film_kept;
         self.batch.mesh_out = mesh_out;
         self.batch.slice_out = slice_out;
         self.batch.cases = cases;

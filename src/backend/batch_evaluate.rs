@@ -4,6 +4,7 @@
 //! one submission, and the answers unpacked to SI.
 
 use super::batch_backend::BatchBackend;
+use super::film_pack;
 use super::mesh_pack as mesh_kernel_pack;
 use super::reynolds_pack as reynolds_kernel;
 use super::{Backend, BearingAnswer, BearingQuery, MeshAnswer, MeshQuery};
@@ -31,18 +32,32 @@ impl<E: KernelExecutor + 'static> Backend for BatchBackend<E> {
         self.last_error.clone()
     }
 
+    /// Declares a Reynolds slot per bearing (numbered as the bearings; a placeholder
+    /// for a bearing on the 2-D film, never queried) and a film slot per bearing on the
+    /// 2-D film, on its own grid.
     fn set_bearings(&mut self, bearings: &[Bearing]) -> Result<(), BearingError> {
-        let slots = bearings
-            .iter()
-            .map(|b| reynolds_kernel::slot_of(b, self.nodes))
-            .collect::<Result<Vec<_>, _>>()?;
-        self.exec
-            .set_slots(self.nodes as u32, &slots)
-            .map_err(|e| BearingError::Backend {
-                bearing: bearings.first().map(|b| b.name.clone()).unwrap_or_default(),
-                backend: self.exec.name(),
-                message: e.to_string(),
-            })?;
+        let mut slots = Vec::with_capacity(bearings.len());
+        let mut film_slots = Vec::new();
+        self.film.slot.clear();
+        for b in bearings {
+            if b.model == crate::config::FilmModel::Jfo2d {
+                let g = &b.film_grid;
+                self.film.slot.push(film_slots.len() as u32);
+                film_slots.push(film_pack::slot_of(b, g.circumferential, g.axial)?);
+                slots.push(Default::default());
+            } else {
+                self.film.slot.push(u32::MAX);
+                slots.push(reynolds_kernel::slot_of(b, self.nodes)?);
+            }
+        }
+        let name = self.exec.name();
+        let backend_error = |e: crate::gpu::GpuError| BearingError::Backend {
+            bearing: bearings.first().map(|b| b.name.clone()).unwrap_or_default(),
+            backend: name.clone(),
+            message: e.to_string(),
+        };
+        self.exec.set_slots(self.nodes as u32, &slots).map_err(backend_error)?;
+        self.exec.set_film_slots(&film_slots).map_err(backend_error)?;
         self.bearings = bearings.to_vec();
         self.pinned.clear();
         self.resident = false;
@@ -88,6 +103,7 @@ impl<E: KernelExecutor + 'static> Backend for BatchBackend<E> {
     ) {
         let t0 = std::time::Instant::now();
         self.check_slots(slots, out);
+        self.prepare_films(slots, queries, out);
         self.prepare_queries(slots, queries, out);
         self.pack_mesh(mesh_queries);
         self.host.pack_s += t0.elapsed().as_secs_f64();
@@ -271,6 +287,7 @@ impl<E: KernelExecutor> BatchBackend<E> {
                     .for_each(|(i, o)| unpack(i, o));
             }
         }
+        self.unpack_films(slots, queries, out);
         mesh_kernel_pack::answers(&self.batch.mesh_out, &self.refs, mesh_out);
     }
 }

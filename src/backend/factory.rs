@@ -4,6 +4,7 @@
 
 use super::{Backend, CpuBackend, GpuBackend};
 use crate::gpu::{AdapterChoice, GpuError};
+use crate::kernels::film2d::{MAX_FILM_NODES, MAX_FILM_THETA};
 
 /// Which backend evaluates the nonlinear forces.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -60,11 +61,12 @@ pub fn build_explained(choice: BackendChoice, adapter: Option<String>) -> Result
 }
 
 impl BackendChoice {
-    /// This choice for a rig whose bearings may need the CPU backend: the batch
-    /// kernels (GPU, CPU twin) solve the `rhode_li` film only, so a rig with a
-    /// `jfo_2d` bearing runs on the CPU. `Auto` then becomes `Cpu`, with the sentence
-    /// that says why (`Some`); `Gpu` is refused with the reason (`Err`); otherwise the
-    /// choice is kept (`None`).
+    /// This choice for a rig whose bearings may need the CPU backend: the film kernel
+    /// holds at most [`MAX_FILM_THETA`] circumferential and [`MAX_FILM_NODES`] nodes
+    /// in all, so a rig with a `jfo_2d` bearing on a finer `film_grid` runs on the CPU
+    /// (whose f64 film takes any grid the config accepts). `Auto` then becomes `Cpu`,
+    /// with the sentence that says why (`Some`); `Gpu` is refused with the reason
+    /// (`Err`); otherwise the choice is kept (`None`).
     pub fn for_rig(self, cfg: &crate::config::RigConfig) -> Result<(BackendChoice, Option<String>), String> {
         let Some(reason) = cpu_only_reason(cfg) else {
             return Ok((self, None));
@@ -78,22 +80,27 @@ impl BackendChoice {
 }
 
 /// Why `cfg` needs the CPU backend, if it does: a journal bearing on the `jfo_2d`
-/// film, which the batch kernels do not solve.
+/// film on a grid beyond the film kernel's workgroup memory.
 pub fn cpu_only_reason(cfg: &crate::config::RigConfig) -> Option<String> {
     use crate::config::FilmModel;
     let shafts = [
         ("pinion", &cfg.bearings.pinion, cfg.shafts.pinion.has_journal()),
         ("gear", &cfg.bearings.gear, cfg.shafts.gear.has_journal()),
     ];
-    let jfo: Vec<String> = shafts
+    let beyond: Vec<String> = shafts
         .iter()
-        .filter(|(_, b, journal)| *journal && b.as_ref().is_some_and(|b| b.model == FilmModel::Jfo2d))
-        .map(|(k, _, _)| format!("bearings.{k}.model"))
+        .filter_map(|(k, b, journal)| {
+            let b = b.as_ref().filter(|b| *journal && b.model == FilmModel::Jfo2d)?;
+            let g = b.film_grid_or_default();
+            let (n, m) = (g.circumferential, g.axial);
+            (n > MAX_FILM_THETA || n * m > MAX_FILM_NODES).then(|| format!("bearings.{k}.film_grid = {n} × {m}"))
+        })
         .collect();
-    (!jfo.is_empty()).then(|| {
+    (!beyond.is_empty()).then(|| {
         format!(
-            "{} = jfo_2d: the 2-D mass-conserving film is solved by the CPU backend only (the batch kernels solve rhode_li)",
-            jfo.join(" and ")
+            "{}: beyond the film kernel's {MAX_FILM_THETA} circumferential and {MAX_FILM_NODES} nodes in all \
+             (GPU and CPU twin); the CPU backend's f64 film solves it",
+            beyond.join(" and ")
         )
     })
 }

@@ -116,6 +116,11 @@ impl<E: KernelExecutor> KernelExecutor for DeviceLoss<E> {
         self.inner.set_slots(nodes, slots)
     }
 
+    fn set_film_slots(&mut self, slots: &[crate::kernels::film2d::FilmSlot]) -> Result<(), GpuError> {
+        self.lost()?;
+        self.inner.set_film_slots(slots)
+    }
+
     fn fields(&mut self) -> Result<Vec<f32>, GpuError> {
         self.lost()?;
         self.inner.fields()

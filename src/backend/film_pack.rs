@@ -4,7 +4,9 @@
 
 use crate::bearing::{Bearing, BearingError, MassConservingFilm};
 use crate::kernels::film2d::MAX_FILM_THETA;
-pub use crate::kernels::film2d::{film2d_twin, FilmOut, FilmQuery, FilmSlot, FILM_OK, MAX_FILM_NODES};
+pub use crate::kernels::film2d::{
+    cold_fields, film2d_twin, FilmOut, FilmQuery, FilmSlot, FILM_NO_STORE, FILM_OK, MAX_FILM_NODES,
+};
 
 /// Sweeps allowed per solve: a cold field on the default grid needs a few hundred.
 pub const FILM_MAX_SWEEPS: u32 = 20_000;
@@ -56,19 +58,9 @@ pub fn query_of(bearing: &Bearing, slot: u32, pos: [f64; 2], vel: [f64; 2], omeg
         omega: (omega / s) as f32,
         supply: (ps / s) as f32,
         slot,
-        reserved: 0,
+        flags: 0,
     };
     (q, s)
-}
-
-/// Cold fields of `slots` slots for the twin (P̂ = 0, s = 1), as the device's
-/// [`crate::gpu::FilmKernel::set_slots`] starts them.
-pub fn cold_fields(slots: usize) -> Vec<f32> {
-    let mut f = vec![0.0f32; 2 * MAX_FILM_NODES * slots];
-    for x in f.chunks_mut(2 * MAX_FILM_NODES) {
-        x[MAX_FILM_NODES..].iter_mut().for_each(|v| *v = 1.0);
-    }
-    f
 }
 
 /// 6μR²/c² (Pa·s), as [`MassConservingFilm::pressure_scale`].

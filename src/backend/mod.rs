@@ -7,8 +7,10 @@
 //! [`Backend::mesh_contact`] call for all cases' slices. [`CpuBackend`] evaluates
 //! them on all cores (rayon) with the f64 reference solvers; [`BatchBackend`]
 //! evaluates them with the f32 batch kernels of [`crate::kernels`], on the GPU
-//! ([`GpuBackend`]) or with their CPU twins ([`TwinBackend`]), both kernels in one
-//! submission per Newton iteration ([`Backend::evaluate`]).
+//! ([`GpuBackend`]) or with their CPU twins ([`TwinBackend`]), every kernel in one
+//! submission per Newton iteration ([`Backend::evaluate`]): the Reynolds fields, the
+//! 2-D film fields of the bearings on `jfo_2d` with their tangents' perturbed fields,
+//! and the mesh contacts.
 
 pub mod factory;
 pub mod faults;
@@ -23,6 +25,7 @@ pub use factory::{build as build_backend, build_explained as build_backend_expla
 mod batch_backend;
 mod batch_evaluate;
 mod cpu;
+mod film_batch;
 mod simulated;
 
 pub use batch_backend::{BatchBackend, GpuBackend, HostTimings, TwinBackend};

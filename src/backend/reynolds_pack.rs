@@ -15,8 +15,8 @@ pub fn slot_of(bearing: &Bearing, nodes: usize) -> Result<ReynoldsSlot, BearingE
             "model",
             bearing.model.key(),
             format!(
-                "the batch kernels (GPU and CPU twin) solve the rhode_li film only: run bearing `{}` on the CPU \
-                 backend (--backend cpu, which `auto` chooses for such a rig)",
+                "the Reynolds kernel solves the rhode_li film only (bearing `{}`: the batch backend puts a \
+                 jfo_2d bearing on the 2-D film kernel)",
                 bearing.name
             ),
         )
@@ -60,10 +60,8 @@ fn finite(b: &Bearing, quantity: &'static str, value: f64) -> Result<(), Bearing
     }
 }
 
-/// Checks `q` as the f64 solver does (finite inputs, μ > 0, ε < 1) and builds the
-/// rate-scaled kernel query for slot `slot`. Returns the query and the rate scale
-/// s (1/s) that multiplies every P̂ back.
-pub fn prepare(b: &Bearing, slot: u32, q: &BearingQuery) -> Result<(ReynoldsQuery, f64), BearingError> {
+/// Checks `q` as the f64 solvers do: finite inputs, μ > 0, ε < 1.
+pub fn check(b: &Bearing, q: &BearingQuery) -> Result<(), BearingError> {
     finite(b, "journal position x (m)", q.pos[0])?;
     finite(b, "journal position y (m)", q.pos[1])?;
     finite(b, "journal velocity x (m/s)", q.vel[0])?;
@@ -82,6 +80,16 @@ pub fn prepare(b: &Bearing, slot: u32, q: &BearingQuery) -> Result<(ReynoldsQuer
             eccentricity: eps,
         });
     }
+    Ok(())
+}
+
+/// Checks `q` as the f64 solver does ([`check`]) and builds the rate-scaled kernel
+/// query for slot `slot`. Returns the query and the rate scale s (1/s) that
+/// multiplies every P̂ back.
+pub fn prepare(b: &Bearing, slot: u32, q: &BearingQuery) -> Result<(ReynoldsQuery, f64), BearingError> {
+    check(b, q)?;
+    let c = b.clearance;
+    let (x, y) = (q.pos[0] / c, q.pos[1] / c);
     let (vx, vy) = (q.vel[0] / c, q.vel[1] / c);
     let ps = b.supply_pressure / pressure_scale(b, q.mu);
     let rate = q.omega.abs().max(2.0 * (vx.abs() + vy.abs())).max(ps).max(1e-30);

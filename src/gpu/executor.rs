@@ -3,10 +3,12 @@
 //! the inputs uploaded, one encoder and one submission, and the read-back.
 
 use super::buffers::{map_wait, Grow, OUTPUT, STAGING, STORAGE};
+use super::film2d::FilmKernel;
 use super::pipeline::{kernel, Kernel};
 use super::recording::Recording;
 use super::KernelExecutor;
 use super::{GpuContext, GpuError};
+use crate::kernels::film2d::FilmSlot;
 use crate::kernels::reynolds::ReynoldsSlot;
 use crate::kernels::{error as kernel_error, DispatchParams, KernelBatch, PARAMS_STRIDE};
 use std::time::Instant;
@@ -34,7 +36,8 @@ pub struct StageTimings {
     pub readback_bytes: u64,
 }
 
-/// The GPU executor: both kernels, their persistent buffers and the warm fields.
+/// The GPU executor: the kernels, their persistent buffers and the warm fields (the
+/// 2-D film kernel compiled when a batch first declares film slots).
 #[derive(Debug)]
 pub struct GpuKernels {
     ctx: GpuContext,
@@ -68,6 +71,9 @@ pub struct GpuKernels {
     /// The device's failure (timeout, lost, validation): every later call fails with
     /// it, as the buffers may be left mapped or pending.
     failed: Option<String>,
+    /// The 2-D film kernel, its buffers and warm fields (from the first
+    /// [`KernelExecutor::set_film_slots`] with slots).
+    film: Option<FilmKernel>,
     /// Stage timers since creation.
     pub timings: StageTimings,
 }
@@ -126,6 +132,7 @@ impl GpuKernels {
             slices_on_device: None,
             slot_marks: Vec::new(),
             failed: None,
+            film: None,
             timings: StageTimings::default(),
         }
     }
@@ -270,6 +277,18 @@ impl KernelExecutor for GpuKernels {
         self.guarded(|s| s.set_slots_now(nodes, slots))
     }
 
+    fn set_film_slots(&mut self, slots: &[FilmSlot]) -> Result<(), GpuError> {
+        self.guarded(|s| {
+            if s.film.is_none() {
+                if slots.is_empty() {
+                    return Ok(());
+                }
+                s.film = Some(FilmKernel::new(s.ctx.clone())?);
+            }
+            s.film.as_mut().expect("compiled").set_slots(slots)
+        })
+    }
+
     fn fields(&mut self) -> Result<Vec<f32>, GpuError> {
         self.guarded(Self::fields_now)
     }
@@ -292,6 +311,7 @@ impl KernelExecutor for GpuKernels {
         s.poison = self.poison;
         s.binding_cap = self.binding_cap;
         s.failed = self.failed.clone();
+        s.film = self.film.as_ref().map(FilmKernel::sibling);
         Some(s)
     }
 }
@@ -338,7 +358,12 @@ impl GpuKernels {
         kernel_error::check_slots(&b.queries, self.n_slots, &mut self.slot_marks)?;
         let r = Recording::of(b, self.nodes, self.max_groups);
         self.reserve(&r)?;
-        let up = self.upload(&r, b);
+        let mut up = self.upload(&r, b);
+        let max_groups = self.max_groups;
+        match self.film.as_mut() {
+            Some(f) => up += f.upload(&b.film_queries, b.film_first, max_groups)?,
+            None => kernel_error::check_film(&b.film_queries, b.film_first, 0, &mut self.slot_marks)?,
+        }
         let t1 = Instant::now();
         let dispatches = self.submit(&r)?;
         let t2 = Instant::now();
@@ -346,6 +371,11 @@ impl GpuKernels {
         self.read(&self.m_stage, r.nc, "mesh outputs", &mut b.mesh_out)?;
         let n_so = if r.want_slices_out { r.ns } else { 0 };
         self.read(&self.s_stage, n_so, "slice outputs", &mut b.slice_out)?;
+        b.film_out.clear();
+        if let Some(f) = &self.film {
+            f.read(&mut b.film_out);
+            self.timings.readback_bytes += f.staged().1;
+        }
         let t3 = Instant::now();
         self.timings.upload_s += (t1 - t0).as_secs_f64();
         self.timings.dispatch_s += (t2 - t1).as_secs_f64();
@@ -475,7 +505,12 @@ impl GpuKernels {
         if r.so_bytes > 0 {
             enc.copy_buffer_to_buffer(&self.s_out.buf, 0, &self.s_stage.buf, 0, r.so_bytes);
         }
+        // The 2-D film fields (their own passes and buffers) in the same submission.
+        if let Some(f) = self.film.as_mut() {
+            dispatches += f.encode(&mut enc);
+        }
         let index = q.submit([enc.finish()]);
+        let film_staged = self.film.as_ref().map_or((&self.r_stage.buf, 0), |f| f.staged());
         map_wait(
             &self.ctx,
             index,
@@ -483,6 +518,7 @@ impl GpuKernels {
                 (&self.r_stage.buf, r.ro_bytes),
                 (&self.m_stage.buf, r.mo_bytes),
                 (&self.s_stage.buf, r.so_bytes),
+                film_staged,
             ],
             "kernel outputs",
         )?;

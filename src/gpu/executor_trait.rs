@@ -2,6 +2,7 @@
 //! or the CPU twins ([`crate::kernels::TwinKernels`]).
 
 use super::GpuError;
+use crate::kernels::film2d::FilmSlot;
 use crate::kernels::reynolds::ReynoldsSlot;
 use crate::kernels::{KernelBatch, TwinKernels};
 
@@ -11,9 +12,12 @@ pub trait KernelExecutor: Send {
     fn name(&self) -> String;
     /// Declares the bearing slots on an `nodes`-node grid and resets their warm fields.
     fn set_slots(&mut self, nodes: u32, slots: &[ReynoldsSlot]) -> Result<(), GpuError>;
+    /// Declares the 2-D film slots (their own numbering, [`KernelBatch::film_queries`])
+    /// and resets their warm fields (cold).
+    fn set_film_slots(&mut self, slots: &[FilmSlot]) -> Result<(), GpuError>;
     /// The warm fields (N per slot), for tests.
     fn fields(&mut self) -> Result<Vec<f32>, GpuError>;
-    /// Evaluates both kernels on `batch` (one submission), filling its outputs.
+    /// Evaluates the kernels on `batch` (one submission), filling its outputs.
     fn run(&mut self, batch: &mut KernelBatch) -> Result<(), GpuError>;
     /// Largest buffer one kernel binding may hold (bytes): a larger mesh batch is
     /// run in several submissions by [`crate::backend::BatchBackend`].
@@ -41,6 +45,11 @@ impl KernelExecutor for TwinKernels {
 
     fn set_slots(&mut self, nodes: u32, slots: &[ReynoldsSlot]) -> Result<(), GpuError> {
         Ok(TwinKernels::set_slots(self, nodes, slots)?)
+    }
+
+    fn set_film_slots(&mut self, slots: &[FilmSlot]) -> Result<(), GpuError> {
+        TwinKernels::set_film_slots(self, slots);
+        Ok(())
     }
 
     fn fields(&mut self) -> Result<Vec<f32>, GpuError> {

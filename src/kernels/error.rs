@@ -35,6 +35,20 @@ pub enum KernelError {
         /// Slot named twice.
         slot: u32,
     },
+    /// A 2-D film query is in the wrong dispatch: the first holds the fields that
+    /// store their slot's warm field, the second the perturbed ones that do not.
+    #[error(
+        "film query {query} {}: the first {first} queries store their slot's field, the rest must not",
+        if *stores { "stores its field" } else { "does not store its field" }
+    )]
+    FilmOrder {
+        /// Query index.
+        query: usize,
+        /// Queries of the first dispatch.
+        first: usize,
+        /// Whether it stores.
+        stores: bool,
+    },
 }
 
 /// Checks an `nodes`-node grid against the kernel's one-node-per-thread layout.
@@ -65,27 +79,62 @@ pub fn check_slots(
             slots,
         });
     }
+    distinct(queries.len(), |i| queries[i].slot, slots, marks)
+}
+
+/// Checks a 2-D film batch ([`super::film2d`]): every query names one of `slots`
+/// declared slots; the first `first` queries store their fields, each slot at most
+/// once among them; the rest carry [`super::film2d::FILM_NO_STORE`] (any number per
+/// slot: they only read its field).
+pub fn check_film(
+    queries: &[super::film2d::FilmQuery],
+    first: usize,
+    slots: usize,
+    marks: &mut Vec<u32>,
+) -> Result<(), KernelError> {
+    use super::film2d::FILM_NO_STORE;
+    if let Some(i) = queries.iter().position(|q| q.slot as usize >= slots) {
+        return Err(KernelError::BadSlot {
+            query: i,
+            slot: queries[i].slot,
+            slots,
+        });
+    }
+    let stores = |q: &super::film2d::FilmQuery| q.flags & FILM_NO_STORE == 0;
+    if let Some(i) = queries.iter().enumerate().position(|(i, q)| stores(q) != (i < first)) {
+        return Err(KernelError::FilmOrder {
+            query: i,
+            first,
+            stores: stores(&queries[i]),
+        });
+    }
+    distinct(first.min(queries.len()), |i| queries[i].slot, slots, marks)
+}
+
+/// The first of `n` queries (query i naming slot `slot(i)` < `slots`) whose slot an
+/// earlier one named, as [`KernelError::DuplicateSlot`]; `marks` as in [`check_slots`].
+fn distinct(n: usize, slot: impl Fn(usize) -> u32, slots: usize, marks: &mut Vec<u32>) -> Result<(), KernelError> {
     if marks.len() < slots {
         marks.resize(slots, 0);
     }
     // marks[slot] = 1 + the query that named it in this call.
     let mut duplicate = None;
-    let mut marked = queries.len();
-    for (i, q) in queries.iter().enumerate() {
-        let m = &mut marks[q.slot as usize];
+    let mut marked = n;
+    for i in 0..n {
+        let m = &mut marks[slot(i) as usize];
         if *m != 0 {
             duplicate = Some(KernelError::DuplicateSlot {
                 query: i,
                 first: *m as usize - 1,
-                slot: q.slot,
+                slot: slot(i),
             });
             marked = i;
             break;
         }
         *m = i as u32 + 1;
     }
-    for q in &queries[..marked] {
-        marks[q.slot as usize] = 0;
+    for i in 0..marked {
+        marks[slot(i) as usize] = 0;
     }
     duplicate.map_or(Ok(()), Err)
 }

@@ -29,7 +29,10 @@
 //!
 //! Each slot keeps its last field (P̂, then s; [`MAX_FILM_NODES`] values each) in a
 //! storage buffer; a fresh slot holds P̂ = 0, s = 1 (the f64 solver's cold start).
-//! A warm start from the last Newton iteration needs few sweeps.
+//! A warm start from the last Newton iteration needs few sweeps. A query with
+//! [`FILM_NO_STORE`] starts from its slot's field and leaves it unchanged: the host
+//! solves a tangent's perturbed fields in a second dispatch, after their base field
+//! (the slot holds at most one query of the first dispatch, any number of the second).
 //!
 //! # Workgroup layout (both paths)
 //!
@@ -91,9 +94,13 @@ pub struct FilmQuery {
     pub supply: f32,
     /// Bearing slot of the field (its constants and warm start).
     pub slot: u32,
-    /// Reserved (0).
-    pub reserved: u32,
+    /// [`FILM_NO_STORE`] or 0.
+    pub flags: u32,
 }
+
+/// `FilmQuery::flags`: solve from the slot's warm field but leave it as it is (the
+/// perturbed fields of a tangent, solved after their base field in a later dispatch).
+pub const FILM_NO_STORE: u32 = 1;
 
 /// The integrals of one solved field (rate-scaled: Σ P̂ w_j cos θ_i, Σ P̂ w_j sin θ_i over
 /// the nodes; the host multiplies by −6μR²/c² · s · R² Δθ for the force in N).
@@ -116,6 +123,16 @@ pub struct FilmOut {
     pub status: u32,
     /// Largest change in the last sweep.
     pub change: f32,
+}
+
+/// Cold fields of `slots` slots (P̂ = 0, s = 1; 2 × [`MAX_FILM_NODES`] values each),
+/// as a fresh slot starts on both paths.
+pub fn cold_fields(slots: usize) -> Vec<f32> {
+    let mut f = vec![0.0f32; 2 * MAX_FILM_NODES * slots];
+    for x in f.chunks_mut(2 * MAX_FILM_NODES) {
+        x[MAX_FILM_NODES..].iter_mut().for_each(|v| *v = 1.0);
+    }
+    f
 }
 
 /// The workgroup memory of one field (the twin's copy of the shader's `var<workgroup>`s).
@@ -308,8 +325,10 @@ fn solve_field(sl: &FilmSlot, q: &FilmQuery, fields: &mut [f32], slot: usize) ->
             if j > 0 && j < m - 1 && i > g && i < n - g && p <= 0.0 && sh.s[k] < 1.0 {
                 cav[t] += 1;
             }
-            fields[base + k] = sh.p[k];
-            fields[base + MAX_FILM_NODES + k] = sh.s[k];
+            if q.flags & FILM_NO_STORE == 0 {
+                fields[base + k] = sh.p[k];
+                fields[base + MAX_FILM_NODES + k] = sh.s[k];
+            }
             k += T;
         }
         sh.red[t] = fx;

@@ -59,11 +59,12 @@ pub const PARAMS_STRIDE: u64 = 256;
 
 const _: () = assert!(std::mem::size_of::<DispatchParams>() == 16);
 
+use film2d::{FilmOut, FilmQuery, FilmSlot};
 use mesh_contact::{MeshCase, MeshOut, MeshSlice, SliceOut};
 use reynolds::{ReynoldsOut, ReynoldsQuery, ReynoldsSlot};
 
-/// The inputs and outputs of one Newton iteration of a batch: all fields, all
-/// mesh cases. Buffers are kept and reused across iterations.
+/// The inputs and outputs of one Newton iteration of a batch: all fields (Reynolds
+/// and 2-D film), all mesh cases. Buffers are kept and reused across iterations.
 #[derive(Debug, Clone, Default)]
 pub struct KernelBatch {
     /// Fields to solve (at most one per slot).
@@ -81,6 +82,14 @@ pub struct KernelBatch {
     pub slices_resident: bool,
     /// One per query.
     pub reynolds_out: Vec<ReynoldsOut>,
+    /// 2-D film fields to solve: the first [`KernelBatch::film_first`] store their
+    /// slot's warm field (at most one per film slot), the rest are the perturbed
+    /// fields of tangents ([`film2d::FILM_NO_STORE`]), solved after them.
+    pub film_queries: Vec<FilmQuery>,
+    /// Film queries of the first (storing) dispatch.
+    pub film_first: usize,
+    /// One per film query.
+    pub film_out: Vec<FilmOut>,
     /// One per case.
     pub mesh_out: Vec<MeshOut>,
     /// One per slice of the `slices` buffer, written (and read back) only for the
@@ -103,6 +112,8 @@ pub struct TwinKernels {
     fields: Vec<f32>,
     /// Scratch of the duplicate-slot check ([`error::check_slots`]).
     marks: Vec<u32>,
+    film_slots: Vec<FilmSlot>,
+    film_fields: Vec<f32>,
 }
 
 impl TwinKernels {
@@ -127,6 +138,12 @@ impl TwinKernels {
         Ok(())
     }
 
+    /// Declares the 2-D film slots and resets their warm fields (cold).
+    pub fn set_film_slots(&mut self, slots: &[FilmSlot]) {
+        self.film_slots = slots.to_vec();
+        self.film_fields = film2d::cold_fields(slots.len());
+    }
+
     /// The warm fields (N per slot); never fails (the signature of the executors').
     pub fn fields(&self) -> Result<Vec<f32>, KernelError> {
         Ok(self.fields.clone())
@@ -135,6 +152,17 @@ impl TwinKernels {
     /// Evaluates both twins on `b`, filling its outputs.
     pub fn run(&mut self, b: &mut KernelBatch) -> Result<(), KernelError> {
         error::check_slots(&b.queries, self.slots.len(), &mut self.marks)?;
+        error::check_film(&b.film_queries, b.film_first, self.film_slots.len(), &mut self.marks)?;
+        b.film_out.clear();
+        b.film_out.resize(b.film_queries.len(), FilmOut::default());
+        // Serial, so the perturbed fields (after the storing ones) start from the
+        // fields those left, as the device's second dispatch does.
+        film2d::film2d_twin(
+            &self.film_slots,
+            &b.film_queries,
+            &mut self.film_fields,
+            &mut b.film_out,
+        );
         b.reynolds_out.clear();
         b.reynolds_out.resize(b.queries.len(), ReynoldsOut::default());
         let p = DispatchParams {
