@@ -324,6 +324,76 @@ fn a_jfo_2d_batch_runs_on_the_batch_backend_as_on_the_cpu() {
     assert!(bad.is_empty(), "{bad:#?}");
 }
 
+/// The twins behind a device's binding limit of `cap` bytes, recording the most film
+/// slots declared at once.
+struct Capped {
+    inner: gearsweep::kernels::TwinKernels,
+    cap: u64,
+    most_film_slots: usize,
+}
+
+impl gearsweep::gpu::KernelExecutor for Capped {
+    fn name(&self) -> String {
+        "capped twins (test)".into()
+    }
+    fn set_slots(
+        &mut self,
+        nodes: u32,
+        slots: &[gearsweep::kernels::reynolds::ReynoldsSlot],
+    ) -> Result<(), gearsweep::gpu::GpuError> {
+        Ok(self.inner.set_slots(nodes, slots)?)
+    }
+    fn set_film_slots(
+        &mut self,
+        slots: &[gearsweep::kernels::film2d::FilmSlot],
+    ) -> Result<(), gearsweep::gpu::GpuError> {
+        self.most_film_slots = self.most_film_slots.max(slots.len());
+        self.inner.set_film_slots(slots);
+        Ok(())
+    }
+    fn fields(&mut self) -> Result<Vec<f32>, gearsweep::gpu::GpuError> {
+        Ok(self.inner.fields()?)
+    }
+    fn run(&mut self, batch: &mut gearsweep::kernels::KernelBatch) -> Result<(), gearsweep::gpu::GpuError> {
+        Ok(self.inner.run(batch)?)
+    }
+    fn max_binding_bytes(&self) -> u64 {
+        self.cap
+    }
+}
+
+/// A batch of `jfo_2d` cases beyond a device's binding limit runs as several batches
+/// that fit: behind a limit of one case's film fields (4 bearings × 13 KiB), two cases
+/// run one at a time (the executor never holds more than 4 film slots) and give the
+/// numbers of the two in one lockstep batch on the uncapped twins, bit for bit (each
+/// case's answers come from its own slots alone).
+#[test]
+fn a_jfo_2d_batch_beyond_the_binding_limit_runs_in_parts() {
+    use gearsweep::backend::film_batch::FILM_FIELD_BYTES;
+    use gearsweep::backend::{Backend, BatchBackend, TwinBackend};
+    use gearsweep::dynamics::{run_batch, RunOptions};
+    let specs = jfo::cases(&[300.0, 550.0]);
+    let mut capped = BatchBackend::with_executor(Capped {
+        inner: gearsweep::kernels::TwinKernels::new(),
+        cap: 4 * FILM_FIELD_BYTES,
+        most_film_slots: 0,
+    });
+    assert_eq!(capped.max_cases(&specs[0].config), Some(1));
+    let one = RunOptions {
+        pipeline_halves: Some(1),
+        ..Default::default()
+    };
+    let mut parts = run_batch(&specs, &mut capped, &one);
+    let mut whole = run_batch(&specs, &mut TwinBackend::new(), &one);
+    assert_eq!(capped.executor().most_film_slots, 4, "one case at a time");
+    for (i, ((a, _), (b, _))) in parts.iter_mut().zip(whole.iter_mut()).enumerate() {
+        a.wall_time_s = 0.0;
+        b.wall_time_s = 0.0;
+        assert_eq!(a.status, "ok", "case {i}");
+        assert_eq!(a, b, "case {i}");
+    }
+}
+
 /// A sweep compares the film models case by case: a `choices` axis over
 /// `bearings.pinion.model` and one over `bearings.gear.model` (4 cases, `--backend
 /// auto`). Each case records the names it ran; the

@@ -32,6 +32,11 @@ impl<E: KernelExecutor + 'static> Backend for BatchBackend<E> {
         self.last_error.clone()
     }
 
+    /// The cases whose 2-D film fields fit one of the executor's bindings.
+    fn max_cases(&self, cfg: &crate::config::RigConfig) -> Option<usize> {
+        super::film_batch::max_film_cases(cfg, self.exec.max_binding_bytes())
+    }
+
     /// Declares a Reynolds slot per bearing (numbered as the bearings; a placeholder
     /// for a bearing on the 2-D film, never queried) and a film slot per bearing on the
     /// 2-D film, on its own grid.
@@ -103,7 +108,8 @@ impl<E: KernelExecutor + 'static> Backend for BatchBackend<E> {
     ) {
         let t0 = std::time::Instant::now();
         self.check_slots(slots, out);
-        self.prepare_films(slots, queries, out);
+        self.film
+            .prepare(&self.bearings, &mut self.index, &mut self.batch, (slots, queries), out);
         self.prepare_queries(slots, queries, out);
         self.pack_mesh(mesh_queries);
         self.host.pack_s += t0.elapsed().as_secs_f64();
@@ -287,7 +293,7 @@ impl<E: KernelExecutor> BatchBackend<E> {
                     .for_each(|(i, o)| unpack(i, o));
             }
         }
-        self.unpack_films(slots, queries, out);
+        self.film.unpack(&self.bearings, &self.batch, (slots, queries), out);
         mesh_kernel_pack::answers(&self.batch.mesh_out, &self.refs, mesh_out);
     }
 }

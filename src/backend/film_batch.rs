@@ -5,19 +5,42 @@
 //! started from the field the first left; the SI force and its central-difference
 //! tangent from their integrals.
 
-use super::batch_backend::BatchBackend;
 use super::film_pack::{force_of, pressure_scale, query_of, FilmOut, FILM_NO_STORE, FILM_OK};
 use super::{BearingAnswer, BearingQuery};
 use crate::bearing::film::min_film;
 use crate::bearing::{Bearing, BearingError};
-use crate::gpu::KernelExecutor;
-use crate::kernels::film2d::{FilmQuery, FILM_TOUCHES};
+use crate::config::{FilmModel, RigConfig, Support};
+use crate::kernels::film2d::{FilmQuery, FILM_TOUCHES, MAX_FILM_NODES};
+use crate::kernels::KernelBatch;
 
 /// Step of the kernel's central-difference tangent, of the clearance (and of c·|ω| for
 /// the velocity): ten times the f64 film's 10⁻⁴, since an f32 field converged to
 /// 10⁻⁶ of its peak resolves the force to ≈ 10⁻⁵ of itself; the truncation error,
 /// O(Δ²) of the force's curvature, stays ≈ 10⁻⁶ of it.
 pub const TANGENT_STEP: f64 = 1e-3;
+
+/// Device bytes of one film slot's warm field (P̂ and s at [`MAX_FILM_NODES`] nodes,
+/// f32): the buffer a batch of many `jfo_2d` cases fills first.
+pub const FILM_FIELD_BYTES: u64 = (2 * MAX_FILM_NODES * 4) as u64;
+
+/// The journal bearings of a case of `cfg` on the 2-D film.
+pub fn film_bearings(cfg: &RigConfig) -> usize {
+    [
+        (&cfg.bearings.pinion, &cfg.shafts.pinion),
+        (&cfg.bearings.gear, &cfg.shafts.gear),
+    ]
+    .iter()
+    .filter(|(b, _)| b.as_ref().is_some_and(|b| b.model == FilmModel::Jfo2d))
+    .map(|(_, s)| s.supports.iter().filter(|s| matches!(s, Support::Journal)).count())
+    .sum()
+}
+
+/// The most cases of `cfg` whose film fields fit one binding of `limit` bytes (at
+/// least 1; `None` without `jfo_2d` bearings).
+pub fn max_film_cases(cfg: &RigConfig, limit: u64) -> Option<usize> {
+    let n = film_bearings(cfg) as u64;
+    (n > 0).then(|| (limit / (n * FILM_FIELD_BYTES)).clamp(1, usize::MAX as u64) as usize)
+}
 
 /// One 2-D film query of a call: where its fields are in the kernel batch.
 #[derive(Debug, Clone, Copy)]
@@ -70,28 +93,29 @@ fn steps(b: &Bearing, omega: f64) -> [f64; 2] {
     [dx, dx * omega.abs().max(1.0)]
 }
 
-impl<E: KernelExecutor> BatchBackend<E> {
+impl FilmBatch {
     /// Takes the 2-D film queries out of the call's valid ones (`index`, left with the
-    /// Rhode–Li queries) into the kernel batch's film queries; a query that fails the
-    /// input checks gets its error.
-    pub(super) fn prepare_films(
+    /// Rhode–Li queries) into `batch`'s film queries; a query that fails the input
+    /// checks gets its error. `bearings`: the backend's, in slot order.
+    pub(super) fn prepare(
         &mut self,
-        slots: &[usize],
-        queries: &[BearingQuery],
+        bearings: &[Bearing],
+        index: &mut Vec<usize>,
+        batch: &mut KernelBatch,
+        call: (&[usize], &[BearingQuery]),
         out: &mut [Result<BearingAnswer, BearingError>],
     ) {
-        let f = &mut self.film;
-        f.calls.clear();
-        f.perturbed.clear();
-        f.scales.clear();
-        self.batch.film_queries.clear();
-        if !f.any() {
-            self.batch.film_first = 0;
+        let (slots, queries) = call;
+        self.calls.clear();
+        self.perturbed.clear();
+        self.scales.clear();
+        batch.film_queries.clear();
+        if !self.any() {
+            batch.film_first = 0;
             return;
         }
-        let bearings = &self.bearings;
-        self.index.retain(|&i| {
-            let fs = f.slot[slots[i]];
+        index.retain(|&i| {
+            let fs = self.slot[slots[i]];
             if fs == u32::MAX {
                 return true;
             }
@@ -102,7 +126,7 @@ impl<E: KernelExecutor> BatchBackend<E> {
             }
             let (base, scale) = query_of(b, fs, q.pos, q.vel, q.omega, q.mu);
             let perturbed = q.jacobian.then(|| {
-                let at = f.perturbed.len();
+                let at = self.perturbed.len();
                 let h = steps(b, q.omega);
                 for (kind, axis, sign) in PERTURBATIONS {
                     let (mut pos, mut vel) = (q.pos, q.vel);
@@ -110,36 +134,37 @@ impl<E: KernelExecutor> BatchBackend<E> {
                     coord[axis] += sign * h[kind];
                     let (mut p, s) = query_of(b, fs, pos, vel, q.omega, q.mu);
                     p.flags = FILM_NO_STORE;
-                    f.perturbed.push(p);
-                    f.scales.push(s);
+                    self.perturbed.push(p);
+                    self.scales.push(s);
                 }
                 at
             });
-            f.calls.push(FilmCall {
+            self.calls.push(FilmCall {
                 query: i,
-                base: self.batch.film_queries.len(),
+                base: batch.film_queries.len(),
                 perturbed,
                 scale,
             });
-            self.batch.film_queries.push(base);
+            batch.film_queries.push(base);
             false
         });
-        self.batch.film_first = self.batch.film_queries.len();
-        self.batch.film_queries.extend_from_slice(&f.perturbed);
+        batch.film_first = batch.film_queries.len();
+        batch.film_queries.extend_from_slice(&self.perturbed);
     }
 
-    /// The SI answers of the call's 2-D film queries.
-    pub(super) fn unpack_films(
+    /// The SI answers of the call's 2-D film queries from `batch`'s film outputs.
+    pub(super) fn unpack(
         &self,
-        slots: &[usize],
-        queries: &[BearingQuery],
+        bearings: &[Bearing],
+        batch: &KernelBatch,
+        call: (&[usize], &[BearingQuery]),
         out: &mut [Result<BearingAnswer, BearingError>],
     ) {
-        let fo = &self.batch.film_out;
-        let first = self.batch.film_first;
-        for c in &self.film.calls {
-            let (b, q) = (&self.bearings[slots[c.query]], &queries[c.query]);
-            out[c.query] = answer(b, q, c, &fo[c.base], |k| (&fo[first + k], self.film.scales[k]));
+        let (slots, queries) = call;
+        let (fo, first) = (&batch.film_out, batch.film_first);
+        for c in &self.calls {
+            let (b, q) = (&bearings[slots[c.query]], &queries[c.query]);
+            out[c.query] = answer(b, q, c, &fo[c.base], |k| (&fo[first + k], self.scales[k]));
         }
     }
 }

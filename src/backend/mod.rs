@@ -14,6 +14,7 @@
 
 pub mod factory;
 pub mod faults;
+pub mod film_batch;
 pub mod film_pack;
 pub mod mesh_pack;
 pub mod reynolds_pack;
@@ -25,7 +26,6 @@ pub use factory::{build as build_backend, build_explained as build_backend_expla
 mod batch_backend;
 mod batch_evaluate;
 mod cpu;
-mod film_batch;
 mod simulated;
 
 pub use batch_backend::{BatchBackend, GpuBackend, HostTimings, TwinBackend};
@@ -96,6 +96,14 @@ pub trait Backend: Send {
     /// each case's answers are those it gets in the whole batch on this backend, bit for
     /// bit. `None` (the default): the batch runs as one lockstep on this backend.
     fn split(&self) -> Option<Box<dyn Backend>> {
+        None
+    }
+    /// The most cases of rig `cfg` that one lockstep batch on this backend holds (a
+    /// device's buffer limits: the warm fields of the 2-D film, 13 KiB a bearing, are
+    /// what binds first); [`crate::dynamics::run_batch`] runs a larger batch as several
+    /// in turn. `None` (the default): no limit.
+    fn max_cases(&self, cfg: &crate::config::RigConfig) -> Option<usize> {
+        let _ = cfg;
         None
     }
 }

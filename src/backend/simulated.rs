@@ -184,6 +184,10 @@ impl Backend for SimulatedDevice {
         self.inner.set_bearings(bearings)
     }
 
+    fn max_cases(&self, cfg: &crate::config::RigConfig) -> Option<usize> {
+        self.inner.max_cases(cfg)
+    }
+
     fn bearings(&mut self, slots: &[usize], queries: &[BearingQuery], out: &mut [Result<BearingAnswer, BearingError>]) {
         self.submit(queries.len(), |b| b.bearings(slots, queries, out));
     }

@@ -32,6 +32,10 @@ use rayon::prelude::*;
 /// [`crate::dynamics::DynamicsError::BackendFailed`] (the machine's failure, rerun by the caller on
 /// another backend), none sent through step halving on the failed backend.
 ///
+/// A batch of more cases than the backend's buffers hold ([`Backend::max_cases`]: a
+/// device's binding limit on the 2-D film's warm fields) runs as consecutive batches
+/// that each fit, each case's numbers those it gets in any batch.
+///
 /// A batch of one case on such a backend runs on the caller's thread with a backend of
 /// its own too: the shared CPU backend spreads a call's four bearings over rayon's
 /// pool, and handing four 2 µs fields to the pool and waiting for them twice per
@@ -43,6 +47,12 @@ pub fn run_batch(
     backend: &mut dyn Backend,
     opts: &RunOptions,
 ) -> Vec<(CaseResult, Vec<HistoryRow>)> {
+    // A batch beyond the backend's buffers ([`Backend::max_cases`]) runs as several.
+    if let Some(cap) = specs.iter().filter_map(|s| backend.max_cases(&s.config)).min() {
+        if specs.len() > cap {
+            return specs.chunks(cap).flat_map(|c| run_batch(c, backend, opts)).collect();
+        }
+    }
     if specs.len() == 1 {
         if let Some(mut own) = backend.for_one_case() {
             return run_lockstep(specs, own.as_mut(), opts);
