@@ -261,9 +261,12 @@ fn main(@builtin(workgroup_id) wid: vec3<u32>, @builtin(local_invocation_index) 
             break;
         }
     }
+    // A free node left below 0 within the flip guard is on the bound: clamped and
+    // counted cavitated, so the tangent below belongs to the field it returns.
     if t < m {
         if p[off + t] < 0.0 {
             p[off + t] = 0.0;
+            cavitated = true;
         }
     }
     workgroupBarrier();

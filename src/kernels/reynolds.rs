@@ -383,9 +383,12 @@ fn reynolds_workgroup(
             break;
         }
     }
+    // A free node left below 0 within the flip guard is on the bound: clamped and
+    // counted cavitated, so the tangent below belongs to the field it returns.
     for t in 0..m {
         if s.p[off + t] < 0.0 {
             s.p[off + t] = 0.0;
+            active[t] = true;
         }
     }
     // barrier

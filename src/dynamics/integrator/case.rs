@@ -88,8 +88,9 @@ pub(super) struct CaseRun {
     pub(super) jac_level: u32,
     pub(super) last_dy: V20,
     pub(super) slices: Vec<Slice>,
-    /// The mesh contact set of the previous Newton iteration (count, signature);
-    /// `None` before the step's first.
+    /// The mesh contact set of the previous Newton iteration (count, signature), the
+    /// previous step's last at a step's first iteration; `None` before the case's
+    /// first iteration and at the first of a halving level.
     pub(super) active_prev: Option<(usize, u32)>,
     pub(super) iterations: usize,
     /// Newton iterations allowed per step (`simulation.max_newton_iterations`).

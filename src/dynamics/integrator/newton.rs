@@ -80,8 +80,10 @@ impl CaseRun {
     /// After a converged step: whether the next step refreshes the bearing Jacobians
     /// (more than two iterations, or a contraction above JACOBIAN_CONTRACTION).
     pub(super) fn close_newton(&mut self) {
+        // A step converged in one iteration (its first correction within the
+        // tolerance) says nothing of the Jacobian's contraction.
         let ratio = self.last_size / self.first_size.max(f64::MIN_POSITIVE);
-        if self.iterations > 2 || ratio > JACOBIAN_CONTRACTION {
+        if self.iterations > 2 || (self.iterations > 1 && ratio > JACOBIAN_CONTRACTION) {
             self.jac_due = true;
         }
     }
