@@ -9,6 +9,8 @@
 //! a timed target); a failure of either half's backend ends both.
 
 mod common;
+#[path = "common/sweepdir.rs"]
+mod sweepdir;
 
 use gearsweep::backend::{host_hidden_fraction, Backend, BatchBackend, CpuBackend, SimulatedDevice, TwinBackend};
 use gearsweep::config::{builtin, BuiltinRig};
@@ -283,4 +285,49 @@ fn a_backend_failure_of_either_half_ends_both_halves() {
             assert!(r.status.contains(&want), "executor {lose_on} lost: {}", r.status);
         }
     }
+}
+
+/// `gearsweep sweep --pipeline-halves 1|2` on the GPU backend (lavapipe in CI): a
+/// 2 × 2 grid in one lockstep batch gives the same records either way, bit for bit but
+/// for the wall times (source of the expected values: the one-lockstep run; tolerance
+/// none); a value outside {1, 2} is refused naming the flag (exit 2). Skips only with
+/// GEARSWEEP_ALLOW_NO_GPU=1 and no adapter.
+#[test]
+fn the_sweep_flag_chooses_one_lockstep_or_two_halves() {
+    use sweepdir::{err, records, sweep, tiny_grid, tmp, write_spec};
+    if gearsweep::gpu::adapters().is_empty() {
+        assert_eq!(
+            std::env::var("GEARSWEEP_ALLOW_NO_GPU").as_deref(),
+            Ok("1"),
+            "no GPU adapter (install mesa-vulkan-drivers or set GEARSWEEP_ALLOW_NO_GPU=1)"
+        );
+        eprintln!("SKIPPED (no GPU adapter)");
+        return;
+    }
+    let dir = tmp("pipeline-halves-flag");
+    let f = write_spec(&dir, "s.json", &tiny_grid(2));
+    let strip = |mut v: Vec<serde_json::Value>| {
+        for r in &mut v {
+            r["outputs"].as_object_mut().map(|o| o.remove("wall_time_s"));
+            r.as_object_mut().map(|o| o.remove("wall_time_s"));
+        }
+        v
+    };
+    let mut runs = Vec::new();
+    for halves in ["1", "2"] {
+        let out = dir.join(format!("h{halves}"));
+        let o = sweep(&f, &out, &["--backend", "gpu", "--pipeline-halves", halves]);
+        assert!(o.status.success(), "{}", err(&o));
+        runs.push(strip(records(&out)));
+    }
+    assert_eq!(runs[0].len(), 4);
+    assert!(runs[0].iter().all(|r| r["status"] == "ok"), "{:?}", runs[0]);
+    assert_eq!(runs[0], runs[1], "one lockstep vs two halves");
+    let o = sweep(&f, &dir.join("bad"), &["--pipeline-halves", "3"]);
+    assert_eq!(o.status.code(), Some(2), "{}", err(&o));
+    assert!(
+        err(&o).contains("--pipeline-halves") && err(&o).contains('3'),
+        "{}",
+        err(&o)
+    );
 }

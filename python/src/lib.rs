@@ -521,6 +521,7 @@ fn sweep(
                 backend: choice,
                 retry_failed: false,
                 case_timeout_s: None,
+                pipeline_halves: None,
             };
             let mode = if progress {
                 ProgressMode::Auto {

@@ -34,6 +34,12 @@ pub struct Args {
     mesh_periods: Option<usize>,
     #[command(flatten)]
     backend: super::backend::BackendArgs,
+    /// Lockstep batches on a batch backend (GPU) as two halves that ping-pong, the
+    /// host integrating one while the device solves the other (2, the default), or as
+    /// one (1); the results are the same bit for bit. The CPU backend runs each case
+    /// alone either way.
+    #[arg(long, value_parser = clap::value_parser!(u8).range(1..=2))]
+    pipeline_halves: Option<u8>,
     /// Output folder (results.csv, results.jsonl, config.json: the config that ran, figures).
     #[arg(long)]
     out: PathBuf,
@@ -79,7 +85,11 @@ pub fn run(a: Args) -> Result<ExitCode> {
         backend.name()
     );
     // Each result's warnings: its config's plausibility warnings, then the run's own.
-    let results: Vec<CaseResult> = run_batch(&specs, backend.as_mut(), &RunOptions::default())
+    let opts = RunOptions {
+        pipeline_halves: a.pipeline_halves.map(usize::from),
+        ..RunOptions::default()
+    };
+    let results: Vec<CaseResult> = run_batch(&specs, backend.as_mut(), &opts)
         .into_iter()
         .zip(&specs)
         .map(|((mut r, _), spec)| {

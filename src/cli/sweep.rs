@@ -124,6 +124,12 @@ pub struct Args {
     /// step-halving retries, so one slow case does not time out the batch.
     #[arg(long)]
     case_timeout_s: Option<f64>,
+    /// Lockstep batches on a batch backend (GPU) as two halves that ping-pong, the
+    /// host integrating one while the device solves the other (2, the default), or as
+    /// one (1); the results are the same bit for bit. The CPU backend runs each case
+    /// alone either way.
+    #[arg(long, value_parser = clap::value_parser!(u8).range(1..=2))]
+    pipeline_halves: Option<u8>,
     /// No progress output.
     #[arg(long)]
     quiet: bool,
@@ -225,6 +231,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
             backend,
             retry_failed: a.retry_failed,
             case_timeout_s: a.case_timeout_s,
+            pipeline_halves: a.pipeline_halves.map(usize::from),
         };
         if !a.quiet {
             eprintln!(

@@ -80,6 +80,9 @@ pub struct SweepRunner<'a> {
     pub retry_failed: bool,
     /// Wall-time limit of one case (s); none: no limit.
     pub case_timeout_s: Option<f64>,
+    /// Lockstep batches as two pipeline halves (`Some(2)`) or one (`Some(1)`);
+    /// `None`: two where the backend splits ([`RunOptions::pipeline_halves`]).
+    pub pipeline_halves: Option<usize>,
 }
 
 /// Cases per batch on the CPU backend, per thread. Its cases run alone, one per
@@ -290,6 +293,7 @@ impl SweepRunner<'_> {
     ) -> (Vec<Value>, usize) {
         let opts = RunOptions {
             case_timeout_s: self.case_timeout_s,
+            pipeline_halves: self.pipeline_halves,
             ..RunOptions::default()
         };
         let mut lines: Vec<Option<Value>> = vec![None; chunk.len()];
