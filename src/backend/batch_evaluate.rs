@@ -43,15 +43,15 @@ impl<E: KernelExecutor + 'static> Backend for BatchBackend<E> {
     fn set_bearings(&mut self, bearings: &[Bearing]) -> Result<(), BearingError> {
         let mut slots = Vec::with_capacity(bearings.len());
         let mut film_slots = Vec::new();
-        self.film.slot.clear();
+        let mut film_of = Vec::with_capacity(bearings.len());
         for b in bearings {
             if b.model == crate::config::FilmModel::Jfo2d {
                 let g = &b.film_grid;
-                self.film.slot.push(film_slots.len() as u32);
+                film_of.push(film_slots.len() as u32);
                 film_slots.push(film_pack::slot_of(b, g.circumferential, g.axial)?);
                 slots.push(Default::default());
             } else {
-                self.film.slot.push(u32::MAX);
+                film_of.push(u32::MAX);
                 slots.push(reynolds_kernel::slot_of(b, self.nodes)?);
             }
         }
@@ -63,6 +63,7 @@ impl<E: KernelExecutor + 'static> Backend for BatchBackend<E> {
         };
         self.exec.set_slots(self.nodes as u32, &slots).map_err(backend_error)?;
         self.exec.set_film_slots(&film_slots).map_err(backend_error)?;
+        self.film.set_slots(film_of);
         self.bearings = bearings.to_vec();
         self.pinned.clear();
         self.resident = false;

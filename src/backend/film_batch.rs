@@ -59,7 +59,10 @@ pub(super) struct FilmCall {
 #[derive(Debug, Clone, Default)]
 pub(super) struct FilmBatch {
     /// Per bearing slot, its film slot (`u32::MAX`: a Rhode–Li bearing).
-    pub(super) slot: Vec<u32>,
+    slot: Vec<u32>,
+    /// Whether any bearing of the batch is on the 2-D film (set with `slot`, so a
+    /// batch without one pays one test per Newton iteration).
+    any: bool,
     /// The film queries of the current call.
     calls: Vec<FilmCall>,
     /// The perturbed fields of the current call and their rate scales (appended to
@@ -69,9 +72,10 @@ pub(super) struct FilmBatch {
 }
 
 impl FilmBatch {
-    /// Whether any bearing of the batch is on the 2-D film.
-    pub(super) fn any(&self) -> bool {
-        self.slot.iter().any(|&s| s != u32::MAX)
+    /// Declares the film slot of each bearing slot (`u32::MAX`: a Rhode–Li bearing).
+    pub(super) fn set_slots(&mut self, slot: Vec<u32>) {
+        self.any = slot.iter().any(|&s| s != u32::MAX);
+        self.slot = slot;
     }
 }
 
@@ -110,7 +114,7 @@ impl FilmBatch {
         self.perturbed.clear();
         self.scales.clear();
         batch.film_queries.clear();
-        if !self.any() {
+        if !self.any {
             batch.film_first = 0;
             return;
         }

@@ -72,13 +72,7 @@ pub fn check_slots(
     slots: usize,
     marks: &mut Vec<u32>,
 ) -> Result<(), KernelError> {
-    if let Some(i) = queries.iter().position(|q| q.slot as usize >= slots) {
-        return Err(KernelError::BadSlot {
-            query: i,
-            slot: queries[i].slot,
-            slots,
-        });
-    }
+    declared(queries.len(), |i| queries[i].slot, slots)?;
     distinct(queries.len(), |i| queries[i].slot, slots, marks)
 }
 
@@ -93,13 +87,7 @@ pub fn check_film(
     marks: &mut Vec<u32>,
 ) -> Result<(), KernelError> {
     use super::film2d::FILM_NO_STORE;
-    if let Some(i) = queries.iter().position(|q| q.slot as usize >= slots) {
-        return Err(KernelError::BadSlot {
-            query: i,
-            slot: queries[i].slot,
-            slots,
-        });
-    }
+    declared(queries.len(), |i| queries[i].slot, slots)?;
     let stores = |q: &super::film2d::FilmQuery| q.flags & FILM_NO_STORE == 0;
     if let Some(i) = queries.iter().enumerate().position(|(i, q)| stores(q) != (i < first)) {
         return Err(KernelError::FilmOrder {
@@ -109,6 +97,19 @@ pub fn check_film(
         });
     }
     distinct(first.min(queries.len()), |i| queries[i].slot, slots, marks)
+}
+
+/// The first of `n` queries (query i naming slot `slot(i)`) whose slot is not one of
+/// `slots` declared ones, as [`KernelError::BadSlot`].
+fn declared(n: usize, slot: impl Fn(usize) -> u32, slots: usize) -> Result<(), KernelError> {
+    match (0..n).find(|&i| slot(i) as usize >= slots) {
+        Some(i) => Err(KernelError::BadSlot {
+            query: i,
+            slot: slot(i),
+            slots,
+        }),
+        None => Ok(()),
+    }
 }
 
 /// The first of `n` queries (query i naming slot `slot(i)` < `slots`) whose slot an
