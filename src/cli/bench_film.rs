@@ -1,6 +1,6 @@
 //! `gearsweep bench --films`: bearing fields per second of each film model on the CPU
-//! backend (the 2-D film has no kernel yet), on batches of the paper spur rig's four
-//! bearings.
+//! backend, and of the 2-D film's kernel (its twin and the GPU adapter), on batches of
+//! the paper spur rig's four bearings.
 //!
 //! Rows `{backend, film, batch_size, fields_per_s, tangent_fields_per_s, cpu_threads}`:
 //! - `fields_per_s`: warm fields (no Jacobian) through `Backend::bearings`, the journal
