@@ -12,17 +12,21 @@
 #                      and bytes and stage times per case-step on the gpu rows
 #   paper-case.json    one paper case on this CPU: set-up, stepping, the integrator's
 #                      CPU share per case-step (the host cost behind the GPU)
+#   films.json         `gearsweep bench --films`: fields/s of both film models on the
+#                      CPU backend and of the 2-D film's kernel (twin, gpu) at batch
+#                      1, 16, 256 (issue 29: its `gpu` rows are the figure to measure)
 #   sweep-gpu/, sweep-cpu/  the 1 024-case design map (configs/sweeps/design-map-1024.json)
 #                      at full length on each backend, with their results.jsonl
 #   gpu-check.json     summary: wall times, cases ok/failed, exit codes, speed-up
 # and the stderr of each step as *.log. Each step has a time cap so the whole check
-# ends within 8 minutes; a capped step is reported (exit code 124), never hidden.
+# ends within 9 minutes; a capped step is reported (exit code 124), never hidden.
 # Fails loudly (exit 3) when only a software adapter (lavapipe, llvmpipe, WARP) is
 # found: no GPU figure can come from it.
 #
 # Plumbing test on a machine without a GPU (its figures mean nothing, and the summary
 # says so): GPU_CHECK_ALLOW_SOFTWARE=1 GPU_CHECK_SPEC=small.json GPU_CHECK_MESH_PERIODS=2
-# GPU_CHECK_BENCH_ARGS="--sizes 1 --sweep-cases 0 --min-time-s 0".
+# GPU_CHECK_BENCH_ARGS="--sizes 1 --sweep-cases 0 --min-time-s 0"
+# GPU_CHECK_FILMS_ARGS="--sizes 1 --min-time-s 0".
 set -uo pipefail
 
 BIN=${1:-${GEARSWEEP_BIN:-target/release/gearsweep}}
@@ -63,6 +67,10 @@ bench_rc=$?
 t1=$(now)
 timeout 40 "$BIN" bench --paper-case 550 --json > "$OUT/paper-case.json" 2> "$OUT/paper-case.log"
 case_rc=$?
+# shellcheck disable=SC2086 # GPU_CHECK_FILMS_ARGS is a list of flags
+timeout 45 "$BIN" bench --films --json ${GPU_CHECK_FILMS_ARGS:---sizes 1,16,256 --min-time-s 0.5} \
+    > "$OUT/films.json" 2> "$OUT/films.log"
+films_rc=$?
 
 sweep() { # backend cap
     rm -rf "$OUT/sweep-$1"
@@ -97,7 +105,7 @@ cpu_wall=$(echo "$cpu" | sed 's/.*"wall_s": \([0-9.]*\).*/\1/')
     echo "{"
     echo "  \"date\": \"$(date -u +%FT%TZ)\", \"host\": \"$(uname -n)\", \"cores\": $(nproc),"
     echo "  \"gearsweep\": \"$("$BIN" --version)\", \"adapter\": \"$GEARSWEEP_ADAPTER\", \"software_adapter_only\": $SOFTWARE_ONLY,"
-    echo "  \"bench_exit_code\": $bench_rc, \"bench_wall_s\": $(elapsed "$t0" "$t1"), \"paper_case_exit_code\": $case_rc,"
+    echo "  \"bench_exit_code\": $bench_rc, \"bench_wall_s\": $(elapsed "$t0" "$t1"), \"paper_case_exit_code\": $case_rc, \"films_exit_code\": $films_rc,"
     echo "  \"sweep_spec\": \"$(basename "$SPEC")\","
     echo "  \"gpu_stage_timings\": ["
     [ -n "$stages" ] && echo "    $stages"
