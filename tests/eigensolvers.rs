@@ -37,29 +37,46 @@ fn dot2(x: &[f64], y: &[f64]) -> f64 {
     s + c
 }
 
-/// The Rayleigh quotient φᵀ K φ / φᵀ M φ in twice the working precision ([`dot2`]):
-/// an eigenvalue independent of the solver's rounding (its own error is second order in
-/// the shape's), where K φ in plain f64 on a stiff pencil loses ε‖K‖‖φ‖ to cancellation.
-fn rayleigh(m: &DMatrix<f64>, k: &DMatrix<f64>, phi: &[f64]) -> f64 {
-    let row = |a: &DMatrix<f64>, i: usize| a.row(i).iter().copied().collect::<Vec<f64>>();
-    let kp: Vec<f64> = (0..phi.len()).map(|i| dot2(&row(k, i), phi)).collect();
-    let mp: Vec<f64> = (0..phi.len()).map(|i| dot2(&row(m, i), phi)).collect();
-    dot2(phi, &kp) / dot2(phi, &mp)
+/// A pencil (M, K) held by rows (the columns of its transposes), so that each
+/// Rayleigh quotient reads contiguous rows without copying them.
+struct Pencil {
+    mt: DMatrix<f64>,
+    kt: DMatrix<f64>,
 }
 
-/// Over the modes with λ ≤ `below`: the largest |λ / (φᵀKφ/φᵀMφ) − 1| ([`rayleigh`]),
-/// the largest entry of |Φᵀ M Φ − I|, and the number of modes.
-fn residuals(m: &DMatrix<f64>, k: &DMatrix<f64>, modes: &Modes, below: f64) -> (f64, f64, usize) {
-    let r = modes.eigenvalues.iter().take_while(|&&l| l <= below).count();
-    let phi = modes.shapes.columns(0, r).clone_owned();
-    let worst = (0..r)
-        .map(|j| {
-            let v: Vec<f64> = phi.column(j).iter().copied().collect();
-            (modes.eigenvalues[j] / rayleigh(m, k, &v) - 1.0).abs()
-        })
-        .fold(0.0, f64::max);
-    let g = phi.transpose() * (m * &phi) - DMatrix::<f64>::identity(r, r);
-    (worst, g.amax(), r)
+impl Pencil {
+    fn new(m: &DMatrix<f64>, k: &DMatrix<f64>) -> Self {
+        Pencil {
+            mt: m.transpose(),
+            kt: k.transpose(),
+        }
+    }
+
+    /// The Rayleigh quotient φᵀ K φ / φᵀ M φ in twice the working precision ([`dot2`]):
+    /// an eigenvalue independent of the solver's rounding (its own error is second
+    /// order in the shape's), where K φ in plain f64 on a stiff pencil loses ε‖K‖‖φ‖ to
+    /// cancellation.
+    fn rayleigh(&self, phi: &[f64]) -> f64 {
+        let n = phi.len();
+        let (kt, mt) = (self.kt.as_slice(), self.mt.as_slice());
+        let kp: Vec<f64> = (0..n).map(|i| dot2(&kt[i * n..(i + 1) * n], phi)).collect();
+        let mp: Vec<f64> = (0..n).map(|i| dot2(&mt[i * n..(i + 1) * n], phi)).collect();
+        dot2(phi, &kp) / dot2(phi, &mp)
+    }
+}
+
+/// Over the modes `range`: the largest |λ / (φᵀKφ/φᵀMφ) − 1| and the mode it is at,
+/// and the largest entry of |Φᵀ M Φ − I|.
+fn residuals(m: &DMatrix<f64>, k: &DMatrix<f64>, modes: &Modes, range: std::ops::Range<usize>) -> (f64, usize, f64) {
+    let (pencil, n) = (Pencil::new(m, k), m.nrows());
+    let shape = |j: usize| &modes.shapes.as_slice()[j * n..(j + 1) * n];
+    let (worst, at) = range
+        .clone()
+        .map(|j| ((modes.eigenvalues[j] / pencil.rayleigh(shape(j)) - 1.0).abs(), j))
+        .fold((0.0, range.start), |a, b| if b.0 > a.0 { b } else { a });
+    let phi = modes.shapes.columns(range.start, range.len()).clone_owned();
+    let g = phi.transpose() * (m * &phi) - DMatrix::<f64>::identity(range.len(), range.len());
+    (worst, at, g.amax())
 }
 
 /// The paper spur rig's interior (every DOF but the 20 nonlinear ones: the
@@ -78,9 +95,10 @@ fn the_fixed_interface_modes_are_resolved_to_rounding() {
     let (mii, kii) = (sub(&model.mass, &interior), sub(&model.stiffness, &interior));
     let cut = (2.0 * std::f64::consts::PI * 12_000.0f64).powi(2);
     let modes = generalized_eigen(&mii, &kii).unwrap();
-    let (res, orth, r) = residuals(&mii, &kii, &modes, cut);
+    let r = modes.eigenvalues.iter().take_while(|&&l| l <= cut).count();
     assert!(r >= 60, "only {r} modes below 12 kHz");
-    assert!(res < 1e-9, "Rayleigh quotient departure {res:.2e} over {r} modes");
+    let (res, at, orth) = residuals(&mii, &kii, &modes, 0..r);
+    assert!(res < 1e-9, "Rayleigh quotient departure {res:.2e} at mode {at} of {r}");
     assert!(orth < 1e-9, "|ΦᵀMΦ − I| = {orth:.2e}");
 }
 
@@ -88,7 +106,8 @@ fn the_fixed_interface_modes_are_resolved_to_rounding() {
 /// of the drive line) on isotropic bearings of 10⁸ N/m, as `gearsweep modes`: the mass
 /// form's eigenvalue of every elastic mode within 1e-9 of its shape's Rayleigh quotient
 /// in twice the working precision (measured 1.3e-10, at the lowest modes; ≤ 3e-13 above
-/// 1 kHz) — the accuracy the modal damping and the reported modes rest on.
+/// 1 kHz), mass-orthonormal within 1e-9 — the accuracy the modal damping and the
+/// reported modes rest on.
 #[test]
 fn the_mass_form_resolves_every_mode_of_the_rig() {
     let cfg = builtin(BuiltinRig::PaperSpur);
@@ -97,13 +116,7 @@ fn the_mass_form_resolves_every_mode_of_the_rig() {
     let k = rig.modal_stiffness(&kbar, &isotropic_bearings(1e8));
     let modes = generalized_eigen(&rig.mass, &k).unwrap();
     assert_eq!(modes.rigid_body_count(), 1);
-    let mut worst = (0.0f64, 0usize);
-    for j in 1..modes.eigenvalues.len() {
-        let v: Vec<f64> = modes.shapes.column(j).iter().copied().collect();
-        let d = (modes.eigenvalues[j] / rayleigh(&rig.mass, &k, &v) - 1.0).abs();
-        if d > worst.0 {
-            worst = (d, j);
-        }
-    }
-    assert!(worst.0 < 1e-9, "mode {}: departure {:.2e}", worst.1, worst.0);
+    let (res, at, orth) = residuals(&rig.mass, &k, &modes, 1..modes.eigenvalues.len());
+    assert!(res < 1e-9, "mode {at}: departure {res:.2e}");
+    assert!(orth < 1e-9, "|ΦᵀMΦ − I| = {orth:.2e}");
 }
